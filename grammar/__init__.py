@@ -1,0 +1,1 @@
+"""The CBL grammar, shipped in the wheel as cbl.grammar."""

@@ -1,0 +1,1 @@
+"""Robot descriptions shipped with CBL (data only)."""
