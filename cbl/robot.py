@@ -41,6 +41,7 @@ class EffectorDef:
     type: str
     doc: str = ""
     plant: Mapping[str, Any] = field(default_factory=dict, compare=False)
+    mount: str | None = None  # the effector this one is mounted on (a hand on its arm)
 
 
 @dataclass(frozen=True)
@@ -252,6 +253,13 @@ class _Reader:
             if t not in types:
                 raise self.fail(f"{k}.type", f"unknown type '{t}'")
             effectors[n] = EffectorDef(n, t, str(v.get("doc", "")), _plant(v))
+        for n, v in self.table(raw, "effectors").items():
+            m = v.get("mount")
+            if m is not None and (not isinstance(m, str) or m not in effectors or m == n):
+                raise self.fail(f"effectors.{n}.mount", f"unknown effector '{m}'")
+            if m is not None:
+                e = effectors[n]
+                effectors[n] = EffectorDef(e.name, e.type, e.doc, e.plant, m)
 
         sensors = {}
         for n, v in self.table(raw, "sensors").items():
@@ -336,4 +344,4 @@ class _Reader:
 
 def _plant(v: Mapping[str, Any]) -> dict[str, Any]:
     """Per-resource tables for plants (``mujoco = {...}``), kept as plain data."""
-    return {k: x for k, x in v.items() if k not in ("type", "coupled", "doc")}
+    return {k: x for k, x in v.items() if k not in ("type", "coupled", "doc", "mount")}

@@ -1,0 +1,38 @@
+"""Run parameters of the interpreter: tick budgets, the control law, predicate settings."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+
+@dataclass(frozen=True)
+class RunParams:
+    """Settings of one run. Times are in control ticks of the plant (``plant.control_dt``).
+
+    ``action_ticks``: the tick budget of one action execution (LANGUAGE.md s.8: an action runs
+    until the state changes, all its primitives sit at ``1`` or ``-``, or this budget ends).
+    ``min_ticks``: an action runs at least this long before "all primitives at 1 or -" may end
+    it, so re-running a converged controller is a real attempt, not an empty step.
+    ``episode_ticks``: a safety budget over a whole episode (0: none).
+    ``law``, ``gain``, ``max_step``, ``damping``: passed to the composite controller.
+    ``predicate``: keyword options of the convergence estimator.
+    """
+
+    action_ticks: int = 600
+    min_ticks: int = 25
+    episode_ticks: int = 0
+    default_limit: int = 50
+    law: str = "pinv"
+    gain: float = 1.0
+    max_step: float | None = None
+    damping: float | None = None
+    predicate: Mapping[str, Any] = field(default_factory=dict)
+
+    def composite_options(self) -> dict[str, Any]:
+        opts: dict[str, Any] = {"law": self.law, "gain": self.gain}
+        if self.max_step is not None:
+            opts["max_step"] = self.max_step
+        if self.damping is not None:
+            opts["damping"] = self.damping
+        return opts
