@@ -1,0 +1,29 @@
+"""The plants CBL can run a robot on, by name; each imported only when asked for.
+
+``mujoco``: full physics (cbl.sim), the reference. ``kinematic``: the light kinematic Dexter
+(cbl.kinematic), documented in docs/kinematic.md, for fast experiments. The registry is code,
+never data: a robot description cannot name Python to run.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from cbl.errors import CblUsageError
+from cbl.robot import Robot
+from cbl.runtime.plant import Plant
+
+PLANTS = ("mujoco", "kinematic")
+
+
+def make_plant(kind: str, robot: Robot, **options: Any) -> Plant:
+    """A new plant of ``kind`` for ``robot``; options go to the plant's constructor."""
+    if kind == "mujoco":
+        from cbl.sim import load
+
+        return load(robot, **options)
+    if kind == "kinematic":
+        from cbl.kinematic import load as load_kinematic
+
+        return load_kinematic(robot, **options)
+    raise CblUsageError(f"unknown plant '{kind}'; known: {', '.join(PLANTS)}")

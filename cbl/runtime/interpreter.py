@@ -1,0 +1,430 @@
+"""The CBL interpreter: runs checked programs on a plant, hierarchically.
+
+The loop is fixed (py_trees' ``tick()``): choose an action from the program's policy, run it
+tick by tick until the program's state changes, all its primitives sit at ``1`` or ``-``, or
+its tick budget ends (LANGUAGE.md s.8), report the transition, repeat until a goal, the limit
+or a state no rule covers. A program used as an action runs its own policy to its end; the
+outer program sees its predicate. Observers and learners attach through hooks and the policy
+and binder protocols; none of them can change the loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Collection, Iterable, Mapping
+
+import numpy as np
+
+from cbl.control.compose import Composite
+from cbl.control.primitive import Primitive
+from cbl.control.sampled import SampleMemory
+from cbl.errors import CblRuntimeError
+from cbl.lang.checked import (
+    CheckedProgram,
+    ControllerAction,
+    PrimitiveDef,
+    ProgramAction,
+    ProgramDef,
+)
+from cbl.runtime.binding import Binder, CyclingBinder, compatible_bindings
+from cbl.runtime.observer import Observer, Observers, PrimitiveSample, TickView
+from cbl.runtime.params import RunParams
+from cbl.runtime.plant import Plant
+from cbl.runtime.policy import DeclarativePolicy, RulePolicy
+from cbl.runtime.predicates import CONVERGED, UNDEFINED, UNKNOWN, Predicate
+from cbl.runtime.results import Binding, EpisodeResult, ProgramResult, State, Transition
+
+
+def controller_key(potential: str, sensor: str, effector: str) -> str:
+    return f"{potential}({sensor}, {effector})"
+
+
+@dataclass
+class _Cycle:
+    """Cycle-through state of one abstract action within one episode."""
+
+    current: Binding | None = None
+    failed: set[Binding] = field(default_factory=set)
+    pending: bool = False
+    succeeded: bool = False
+
+
+class _Run:
+    """One invocation of a program: its items' view of the predicates."""
+
+    def __init__(self, interp: "Interpreter", program: ProgramDef, depth: int):
+        self.interp = interp
+        self.program = program
+        self.depth = depth
+        self.current: dict[str, str] = {}  # potential name -> controller key last bound here
+        self.seen: set[int] = set()
+        self.sub: dict[str, str] = {}  # sub-program name -> its last predicate
+        self.alias_keys: dict[str, str] = {}
+        for a in program.actions:
+            if isinstance(a, ControllerAction):
+                for p in a.primitives:
+                    if p.alias and p.sensor.bound and p.effector.bound:
+                        self.alias_keys[p.alias] = controller_key(
+                            p.potential, p.sensor.candidates[0], p.effector.candidates[0])
+
+    def state(self) -> State:
+        preds = self.interp._predicates
+        out = []
+        for i, item in enumerate(self.program.state):
+            if item.kind == "feature":
+                out.append(str(self.interp.plant.context().get(item.name, UNKNOWN)))
+            elif item.kind == "program":
+                out.append(self.sub.get(item.name, UNKNOWN))
+            elif i not in self.seen:
+                out.append(UNKNOWN)
+            else:
+                key = self.alias_keys.get(item.name) if item.kind == "alias" else self.current.get(item.name)
+                pred = preds.get(key) if key else None
+                out.append(pred.symbol if pred else UNKNOWN)
+        return tuple(out)
+
+    def bind(self, action: ControllerAction, binding: Binding) -> None:
+        """The action's primitives now run with ``binding``: its items show them."""
+        keys = set()
+        for p, (s, e) in zip(action.primitives, binding):
+            key = controller_key(p.potential, s, e)
+            self.current[p.potential] = key
+            keys.add(key)
+        for i, item in enumerate(self.program.state):
+            if item.kind == "potential" and item.name in self.current and self.current[item.name] in keys:
+                self.seen.add(i)
+            elif item.kind == "alias" and self.alias_keys.get(item.name) in keys:
+                self.seen.add(i)
+
+    def finished_sub(self, name: str, predicate: str) -> None:
+        self.sub[name] = predicate
+
+
+class Interpreter:
+    """Runs the programs of one checked file on one plant."""
+
+    def __init__(
+        self,
+        checked: CheckedProgram,
+        plant: Plant,
+        *,
+        params: RunParams | None = None,
+        policies: Mapping[str, DeclarativePolicy] | None = None,
+        binder: Binder | None = None,
+        memory: dict[str, SampleMemory] | None = None,
+        observers: Iterable[Observer] = (),
+        seed: int = 0,
+    ):
+        self.checked = checked
+        self.plant = plant
+        self.params = params or RunParams()
+        self.policies: dict[str, DeclarativePolicy] = dict(policies or {})
+        self.binder: Binder = binder or CyclingBinder(checked.robot)
+        self.memory: dict[str, SampleMemory] = memory if memory is not None else {}
+        self.observers = Observers(observers)
+        self.rng = np.random.default_rng(seed)
+        self.only: frozenset[str] | None = None
+        self._predicates: dict[str, Predicate] = {}
+        self._primitives: dict[str, Primitive] = {}
+        self._composites: dict[tuple[str, Binding], Composite] = {}
+        self._cycles: dict[str, _Cycle] = {}
+        self._stack: list[_Run] = []
+        self._transitions: list[Transition] = []
+        self.ticks = 0
+        self._stop = False
+
+    # --- episodes --------------------------------------------------------------------------
+
+    def run_episode(
+        self,
+        program: str,
+        *,
+        episode: int = 0,
+        scene: str | None = None,
+        seed: int = 0,
+        only: Collection[str] | None = None,
+    ) -> EpisodeResult:
+        """Reset the plant into ``scene`` and run ``program`` once to its end."""
+        self.plant.reset(scene, seed)
+        self.begin_episode(only)
+        self.observers.on_episode_start(episode, scene, seed)
+        result = self.run_program(program)
+        self._judge_pending()
+        reward = sum(t.reward for t in result.transitions if t.depth == 0)
+        context = dict(self.plant.context())
+        message = self.plant.status() or ""
+        ep = EpisodeResult(episode, scene, seed, result, reward, _plain(context), message)
+        self.observers.on_episode_end(ep, ep.context)
+        return ep
+
+    def begin_episode(self, only: Collection[str] | None = None) -> None:
+        """Forget the predicates and cycle-through state of the last episode."""
+        self.only = frozenset(only) if only else None
+        self._predicates.clear()
+        self._cycles.clear()
+        self._transitions = []
+        self.ticks = 0
+        self._stop = False
+
+    def stop(self) -> None:
+        """Ask the running action to end at the next tick (Ctrl-C in the REPL)."""
+        self._stop = True
+
+    # --- programs --------------------------------------------------------------------------
+
+    def program(self, name: str) -> ProgramDef:
+        try:
+            return self.checked.programs[name]
+        except KeyError:
+            raise CblRuntimeError(f"unknown program '{name}'") from None
+
+    def policy_of(self, program: ProgramDef) -> DeclarativePolicy:
+        pol = self.policies.get(program.name)
+        if pol is None:
+            if program.policy is None:
+                raise CblRuntimeError(
+                    f"program '{program.name}' learns its policy and none was given: "
+                    "run it with `cbl learn`, or load a learned policy with --policy")
+            pol = self.policies[program.name] = RulePolicy()
+        return pol
+
+    def run_program(self, name: str, depth: int = 0) -> ProgramResult:
+        program = self.program(name)
+        policy = self.policy_of(program)
+        run = _Run(self, program, depth)
+        self._stack.append(run)
+        start_index = len(self._transitions)
+        start_ticks = self.ticks
+        limit = program.limit or self.params.default_limit
+        state = run.state()
+        self.observers.on_program_start(name, depth, state)
+        outcome = "limit"
+        try:
+            for executed in range(limit + 1):
+                if any(g.matches(state) for g in program.goals):
+                    outcome = "goal"
+                    break
+                if self.plant.status() or self._stop:
+                    outcome = "plant" if self.plant.status() else "stopped"
+                    break
+                if executed == limit:
+                    break
+                action = policy.choose(program, state)
+                if action is None:
+                    outcome = "no-match"
+                    break
+                t = self._step(run, action, state)
+                policy.observe(t)
+                state = t.next_state
+        finally:
+            self._stack.pop()
+        result = ProgramResult(
+            name, CONVERGED if outcome == "goal" else UNDEFINED, outcome,
+            tuple(self._transitions[start_index:]), self.ticks - start_ticks)
+        self.observers.on_program_end(result, depth)
+        return result
+
+    def _step(self, run: _Run, index: int, state: State) -> Transition:
+        program = run.program
+        action = program.actions[index]
+        t0 = self.ticks
+        binding: Binding = ()
+        if isinstance(action, ProgramAction):
+            self.observers.on_action_start(program.name, run.depth, state, action.text, ())
+            sub = self.run_program(action.program, run.depth + 1)
+            run.finished_sub(action.program, sub.predicate)
+            reason = "program" if not self.plant.status() else "plant"
+        else:
+            binding = self._bind(action)
+            run.bind(action, binding)
+            self.observers.on_action_start(program.name, run.depth, state, action.text, binding)
+            reason = self._run_controller(run, action, binding, state)
+            self._judge(action, binding, reason)
+        next_state = run.state()
+        reward = sum(r.value for r in program.rewards
+                     if r.pattern.matches(next_state) and not r.pattern.matches(state))
+        terminal = any(g.matches(next_state) for g in program.goals) or reason == "plant"
+        t = Transition(program.name, run.depth, state, index, action.text, binding, next_state,
+                       float(reward), self.ticks - t0, float(self.plant.time), terminal, reason)
+        self._transitions.append(t)
+        self.observers.on_transition(t)
+        return t
+
+    # --- controllers -----------------------------------------------------------------------
+
+    def _run_controller(self, run: _Run, action: ControllerAction, binding: Binding, start: State) -> str:
+        plant, params = self.plant, self.params
+        keys = [controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, binding)]
+        prims = [self._primitive(p, s, e, k) for p, (s, e), k in zip(action.primitives, binding, keys)]
+        preds = [self._predicate(k) for k in keys]
+        comp = self._composite(action, binding, prims)
+        for pred in preds:
+            pred.activate()
+        for p, prim in zip(action.primitives, prims):
+            if self._sampled(p):
+                prim.resample()
+        idle = [(pred, self._sensor_of(k)) for k, pred in self._predicates.items()
+                if k not in keys and pred.symbol != UNKNOWN]
+        dt = plant.control_dt
+        ticks = 0
+        reason = "budget"
+        while True:
+            comp.tick(plant)
+            plant.step()
+            self.ticks += 1
+            ticks += 1
+            for prim, pred in zip(prims, preds):
+                pred.running(prim.phi, prim.defined, dt)
+            for pred, sensor in idle:
+                pred.idle(plant.signal(sensor) is not None)
+            if self.observers.tickers:
+                self._tick_view(run, action, prims, preds, keys)
+            if plant.status():
+                reason = "plant"
+                break
+            if self._stop:
+                reason = "stopped"
+                break
+            if run.state() != start:
+                reason = "state"
+                break
+            if ticks >= params.min_ticks and all(p.symbol in (CONVERGED, UNDEFINED) for p in preds):
+                reason = "settled"
+                break
+            if ticks >= params.action_ticks:
+                break
+            if params.episode_ticks and self.ticks >= params.episode_ticks:
+                break
+        self._remember(run, action, binding, preds)
+        return reason
+
+    def _primitive(self, p: PrimitiveDef, sensor: str, effector: str, key: str) -> Primitive:
+        prim = self._primitives.get(key)
+        if prim is None:
+            memory = None
+            if self._sampled(p):
+                memory = self.memory.setdefault(effector, SampleMemory())
+            pot = self.checked.potentials[p.potential]
+            prim = Primitive(pot, sensor, effector, self.plant, memory=memory, rng=self.rng)
+            self._primitives[key] = prim
+        return prim
+
+    def _predicate(self, key: str) -> Predicate:
+        pred = self._predicates.get(key)
+        if pred is None:
+            pred = self._predicates[key] = Predicate(key, self.params.predicate)
+        return pred
+
+    def _composite(self, action: ControllerAction, binding: Binding, prims: list[Primitive]) -> Composite:
+        k = (action.text, binding)
+        comp = self._composites.get(k)
+        if comp is None:
+            comp = self._composites[k] = Composite(prims, **self.params.composite_options())
+        return comp
+
+    def _sampled(self, p: PrimitiveDef) -> bool:
+        return self.checked.potentials[p.potential].params.get("reference") == "sampled"
+
+    def _sensor_of(self, key: str) -> str:
+        return key[key.index("(") + 1: key.index(",")]
+
+    def _remember(self, run: _Run, action: ControllerAction, binding: Binding, preds: list[Predicate]) -> None:
+        """A converged controller on an effector that a ``sampled`` potential of this program
+        also moves: keep the configuration, as saccade's theta_ref ~ P(theta | q = q0)."""
+        for p, (s, e), pred in zip(action.primitives, binding, preds):
+            if pred.symbol != CONVERGED or self._sampled(p):
+                continue
+            for other in self._sampled_on(run.program, e):
+                value = self.plant.signal(other)
+                if value is not None:
+                    self.memory.setdefault(e, SampleMemory()).add(np.array(value, dtype=float))
+
+    def _sampled_on(self, program: ProgramDef, effector: str) -> list[str]:
+        """Sensors of the ``sampled`` primitives of ``program`` that act on ``effector``."""
+        out = []
+        for a in program.actions:
+            if isinstance(a, ControllerAction):
+                for p in a.primitives:
+                    if self._sampled(p) and effector in p.effector.candidates:
+                        out.extend(p.sensor.candidates[:1])
+        return out
+
+    def _tick_view(self, run: _Run, action: ControllerAction, prims: list[Primitive],
+                   preds: list[Predicate], keys: list[str]) -> None:
+        observers = self.observers.wants_tick(self.ticks)
+        if not observers:
+            return
+        samples = tuple(
+            PrimitiveSample(k, p.potential, float(prim.phi) if prim.defined else float("nan"),
+                            float(pred.estimator.dphi), pred.symbol)
+            for k, p, prim, pred in zip(keys, action.primitives, prims, preds))
+        view = TickView(self.ticks, float(self.plant.time), run.program.name, run.state(),
+                        action.text, samples)
+        for o in observers:
+            o.on_tick(view)
+
+    # --- procedural binding and cycle-through ----------------------------------------------
+
+    def _bind(self, action: ControllerAction) -> Binding:
+        compatible = compatible_bindings(action, self.checked.robot, self.only)
+        if not compatible:
+            raise CblRuntimeError(f"no resources can be bound to '{action.text}'"
+                                  + (f" within only {sorted(self.only)}" if self.only else ""))
+        if len(compatible) == 1:
+            return compatible[0]
+        cyc = self._cycles.setdefault(action.text, _Cycle())
+        if cyc.current is not None and (cyc.pending or cyc.succeeded):
+            return cyc.current
+        ranking = [b for b in self.binder.rank(action, self.plant.context(), self.only) if b in compatible]
+        ranking = ranking or compatible
+        fresh = [b for b in ranking if b not in cyc.failed]
+        if not fresh:  # every option failed this episode: cycle again from the best
+            cyc.failed.clear()
+            fresh = ranking
+        cyc.current = fresh[0]
+        cyc.pending = False
+        return cyc.current
+
+    def _judge(self, action: ControllerAction, binding: Binding, reason: str) -> None:
+        cyc = self._cycles.get(action.text)
+        if cyc is None or cyc.current != binding or cyc.succeeded:
+            return
+        symbols = [self._predicates[controller_key(p.potential, s, e)].symbol
+                   for p, (s, e) in zip(action.primitives, binding)]
+        if all(x == CONVERGED for x in symbols):
+            cyc.succeeded, cyc.pending = True, False
+            self.binder.record(action, self.plant.context(), binding, True)
+        elif reason in ("settled", "budget"):
+            cyc.failed.add(binding)
+            cyc.pending = False
+            self.binder.record(action, self.plant.context(), binding, False)
+        else:
+            cyc.pending = True
+
+    def _judge_pending(self) -> None:
+        """At the end of an episode, a binding still in progress is judged by its predicates."""
+        for text, cyc in self._cycles.items():
+            if cyc.pending and cyc.current is not None:
+                action = self._action_by_text(text)
+                if action is not None:
+                    self._judge(action, cyc.current, "budget")
+
+    def _action_by_text(self, text: str) -> ControllerAction | None:
+        for prog in self.checked.programs.values():
+            for a in prog.actions:
+                if isinstance(a, ControllerAction) and a.text == text:
+                    return a
+        return None
+
+
+def _plain(context: Mapping[str, object]) -> dict[str, object]:
+    """Context features as JSON-ready values."""
+    out: dict[str, object] = {}
+    for k, v in context.items():
+        if isinstance(v, np.ndarray):
+            out[k] = [float(x) for x in np.ravel(v)]
+        elif isinstance(v, (np.floating, np.integer)):
+            out[k] = float(v)
+        else:
+            out[k] = v
+    return out
