@@ -180,6 +180,9 @@ class ProgramDecl:
     limit: Number | None = None
     procedural: ModelSpec | None = None
     span: Span = _span()
+    # Where each clause was written, (keyword, span) in source order: anchors for the
+    # formatter's comments; no part of the program's meaning.
+    clauses: tuple[tuple[str, Span], ...] = field(default=(), compare=False, repr=False)
 
 
 # --- experiments ----------------------------------------------------------------------------

@@ -1,0 +1,235 @@
+"""Syntax errors: lark's exceptions -> :class:`CblSyntaxError` with the expected tokens in words,
+and recovery so that every broken declaration of a file is reported, not only the first.
+
+Recovery: after an error, the declaration holding it (from the last line that starts a
+declaration at column 1 up to the next one) is blanked out, keeping line breaks so positions
+stay true, and the text is parsed again.
+"""
+
+from __future__ import annotations
+
+import re
+
+from lark import Token, Tree
+from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+
+from cbl.errors import CblError, CblSyntaxError, ErrorList, Span
+from cbl.lang.grammar import CLAUSE_KEYWORDS, DECLARATION_KEYWORDS, KEYWORDS, parser
+
+MAX_ERRORS = 20
+_DECL_START = re.compile(r"^(?:" + "|".join(DECLARATION_KEYWORDS) + r")\b", re.M)
+_SPACED_CALL = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)[ \t]+\(")
+_WORDS = {
+    "NAME": "a name",
+    "CALLNAME": "a call name(...), with no space before '('",
+    "NUMBER": "a number",
+    "STRING": 'a string in double quotes',
+    "$END": "the end of the file",
+}
+
+
+def parse_tree(text: str, path: str) -> Tree:
+    """Parse ``text``; raise :class:`ErrorList` holding a located error per broken declaration."""
+    errors: list[CblError] = []
+    work = text
+    while True:
+        try:
+            tree = parser().parse(work)
+            break
+        except UnexpectedInput as e:
+            pos = _position(e, work)
+            errors.append(_convert(e, text, path, pos))
+            if len(errors) >= MAX_ERRORS:
+                break
+            work = _blank_declaration(work, pos)
+        except LarkError as e:  # defensive: any other lark failure is still a syntax error
+            errors.append(CblSyntaxError(f"cannot parse: {e}", Span(path, 1, 1), text))
+            break
+    if errors:
+        raise ErrorList(errors)
+    return tree
+
+
+def _position(e: UnexpectedInput, text: str) -> int:
+    pos = getattr(e, "pos_in_stream", None)
+    if isinstance(e, UnexpectedToken) and e.token.type == "$END":
+        return len(text)
+    return len(text) if pos is None else min(pos, len(text))
+
+
+def _blank_declaration(text: str, pos: int) -> str:
+    starts = [m.start() for m in _DECL_START.finditer(text)]
+    start = max((s for s in starts if s < pos), default=0)
+    end = min((s for s in starts if s > pos), default=len(text))
+    if start == end:
+        end = len(text)
+    middle = re.sub(r"[^\n]", " ", text[start:end])
+    return text[:start] + middle + text[end:]
+
+
+def _line_col(text: str, pos: int) -> tuple[int, int]:
+    line = text.count("\n", 0, pos) + 1
+    col = pos - (text.rfind("\n", 0, pos) + 1) + 1
+    return line, col
+
+
+def _convert(e: UnexpectedInput, text: str, path: str, pos: int) -> CblSyntaxError:
+    hint = _spaced_call_hint(text, pos, path)
+    if hint is not None:
+        return hint
+    line, col = _line_col(text, pos)
+    span = Span(path, line, col, line, col + 1)
+    if isinstance(e, UnexpectedCharacters):
+        ch = text[pos] if pos < len(text) else ""
+        if ch == '"':
+            return CblSyntaxError("unterminated string: a string ends with '\"' on its line",
+                                  span, text)
+        if ch in "<|":
+            return CblSyntaxError(f"unexpected character '{ch}'; '<|' composes controllers",
+                                  span, text)
+        return CblSyntaxError(f"unexpected character {ch!r}", span, text)
+    assert isinstance(e, UnexpectedToken)
+    tok = e.token
+    if tok.type != "$END":
+        span = Span(path, tok.line, tok.column, tok.end_line or tok.line,
+                    tok.end_column or tok.column + 1)
+    message = f"unexpected {_token_words(tok)}; expected {_expected_words(e)}"
+    if str(tok) == "as" and tok.type != "NAME":
+        message += " ('as' names a primitive controller, as in reach(x_sat, arm_left) as reach_l)"
+    elif tok.type != "$END" and str(tok) in KEYWORDS and "NAME" in e.expected:
+        message += f" ('{tok}' is a keyword and cannot be a name)"
+    return CblSyntaxError(message, span, text)
+
+
+def _spaced_call_hint(text: str, pos: int, path: str) -> CblSyntaxError | None:
+    """``reach (x, arm)``: the space makes ``reach`` a bare name and ``(`` a new item. Blame it
+    when the error lies inside that parenthesis or right after it."""
+    best = None
+    for m in _SPACED_CALL.finditer(text, 0, pos + 1):
+        name, paren = m.group(1), m.end() - 1
+        if name in KEYWORDS or paren > pos or _in_comment(text, m.start()):
+            continue
+        close = _matching_paren(text, paren)
+        if close is None or pos <= _next_token(text, close + 1):
+            best = m
+    if best is None:
+        return None
+    name = best.group(1)
+    line, col = _line_col(text, best.start())
+    span = Span(path, line, col, line, col + len(name))
+    return CblSyntaxError(
+        f"'{name}' is followed by a space, so '(' starts a new item; a call's '(' follows "
+        f"its name with no space: write {name}(...)", span, text)
+
+
+def _in_comment(text: str, pos: int) -> bool:
+    start = text.rfind("\n", 0, pos) + 1
+    return "#" in text[start:pos]
+
+
+def _matching_paren(text: str, open_pos: int) -> int | None:
+    depth = 0
+    for i in range(open_pos, len(text)):
+        c = text[i]
+        if c == "(":
+            depth += 1
+        elif c == ")":
+            depth -= 1
+            if depth == 0:
+                return i
+        elif c in "{}":
+            return None
+    return None
+
+
+def _next_token(text: str, pos: int) -> int:
+    """Position of the first character after ``pos`` that is not white space or a comment."""
+    while pos < len(text):
+        c = text[pos]
+        if c == "#":
+            nl = text.find("\n", pos)
+            pos = len(text) if nl < 0 else nl
+        elif c.isspace():
+            pos += 1
+        else:
+            return pos
+    return pos
+
+
+def _token_words(tok: Token) -> str:
+    if tok.type == "$END":
+        return "end of file"
+    if tok.type == "NAME":
+        return f"name '{tok}'"
+    if tok.type == "CALLNAME":
+        return f"call '{tok}('"
+    if tok.type == "NUMBER":
+        return f"number {tok}"
+    if tok.type == "STRING":
+        return f"string {tok}"
+    if str(tok) in KEYWORDS:
+        return f"keyword '{tok}'"
+    return f"'{tok}'"
+
+
+def _expected_words(e: UnexpectedToken) -> str:
+    """The expected terminals as a short phrase: 'an action, a pattern or '}''."""
+    expected = set(e.expected or ())
+    lead: list[str] = []
+    if {"NAME", "CALLNAME"} <= expected:
+        lead.append("an action")
+        expected -= {"NAME", "CALLNAME", "LPAR"}
+    if "LPAR" in expected and _opens_pattern(e):
+        lead.append("a pattern")
+        expected.discard("LPAR")
+    if {"NAME", "DASH", "NUMBER"} <= expected:
+        lead.append("a pattern symbol (X - 0 1 _ or a feature's value)")
+        expected -= {"NAME", "DASH", "NUMBER"}
+    clause_terms = {k.upper() for k in CLAUSE_KEYWORDS}
+    if clause_terms <= expected:
+        lead.append("a clause (" + ", ".join(CLAUSE_KEYWORDS) + ")")
+        expected -= clause_terms
+    decl_terms = {k.upper() for k in DECLARATION_KEYWORDS}
+    if decl_terms <= expected:
+        lead.append("a declaration (" + ", ".join(DECLARATION_KEYWORDS) + ")")
+        expected -= decl_terms
+    if len(expected) > 1 or lead:
+        expected.discard("COMMA")  # commas are optional separators; never the point
+    rest = sorted((_terminal_words(t) for t in expected), key=_rank)
+    words = lead + rest
+    if not words:
+        return "something else"
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " or " + words[-1]
+
+
+def _rank(words: str) -> tuple[int, str]:
+    if words.startswith("'") and words[1:-1] in KEYWORDS:
+        return (0, words)
+    if words == "the end of the file":
+        return (3, words)
+    if words in ("'}'", "')'", "']'"):
+        return (2, words)
+    return (1, words)
+
+
+def _terminal_words(name: str) -> str:
+    if name in _WORDS:
+        return _WORDS[name]
+    try:
+        pattern = parser().get_terminal(name).pattern
+    except (KeyError, LarkError):
+        return name.lower()
+    return f"'{pattern.value}'" if pattern.type == "str" else name.lower()
+
+
+def _opens_pattern(e: UnexpectedToken) -> bool:
+    """Whether a '(' here would open a pattern (rather than group actions or a state list)."""
+    ip = getattr(e, "interactive_parser", None)
+    if ip is None:
+        return False
+    try:
+        probe = ip.copy()
+        probe.feed_token(Token("LPAR", "("))
+        return "DASH" in probe.accepts()
+    except (LarkError, KeyError, AttributeError):
+        return False
