@@ -1,0 +1,136 @@
+"""Prioritized composition ``p0 <| p1 <| ... <| pk`` (paper eq. 2, LANGUAGE.md s.8).
+
+Over the union of the primitives' motor variables, from the highest priority down:
+
+    dtau = -gain * (J_k# phi_k + N_k J_{k-1}# phi_{k-1} + N_{k,k-1} J_{k-2}# phi_{k-2} + ...)
+
+where N_{k..i} = I - J_S# J_S is the nullspace projector of the stacked Jacobians J_S of all
+superiors, each J (1 x n, the potential's gradient) embedded into the union's columns. Law
+``transpose`` uses J^T phi in place of J# phi (the authors' default; unlike the pseudo-inverse
+its step depends on the potential's units, so its gain needs tuning per potential). The step is
+then capped at ``max_step`` (Euclidean norm per tick) and sent with ``plant.apply``.
+
+The stacked projector is built one superior at a time (Gram-Schmidt): with h = N g,
+N <- N - h h^T / (g N g^T), which is exactly I - J_S# J_S for linearly independent rows, costs
+O(n^2) per level and needs no SVD. Damping (see :mod:`cbl.control.linalg`), scale-free:
+
+- a gradient counts as singular when |J| < damping * phi, i.e. where the exact step phi/|J|
+  would exceed 1/damping motor units (near a kinematic singularity |J| -> 0 while phi does not;
+  at a goal both vanish and phi/|J| -> 0, so the goal itself is never damped): there
+  J# = J^T / (damping * phi)^2, continuous and with a step below 1/damping;
+- a superior whose gradient lies (almost) in the span of higher ones, |h| < rank_tol |g|,
+  is damped the same way in the projector update, so N stays finite with eigenvalues in [0, 1].
+
+Undefined primitives (no reference) contribute nothing and constrain nothing.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from cbl.control.primitive import Primitive
+from cbl.errors import CblRuntimeError, did_you_mean
+
+if TYPE_CHECKING:
+    from cbl.runtime.plant import Plant
+
+LAWS = ("pinv", "transpose")
+_TINY = float(np.finfo(float).tiny)
+
+
+class Composite:
+    """A controller action: ``primitives[0]`` lowest priority, ``primitives[-1]`` highest.
+
+    ``gain``: scales the step (pinv: 1 halves a linear error per tick). ``max_step``: the
+    largest norm of one tick's dtau, in motor units. ``damping``: 1/motor unit, see the module
+    docstring. ``rank_tol``: how close to parallel two gradients may come before damping.
+    ``dtau`` holds the last command (over ``union``).
+    """
+
+    def __init__(self, primitives: Sequence[Primitive], law: str = "pinv", gain: float = 1.0,
+                 max_step: float = 0.05, damping: float = 0.5, rank_tol: float = 1e-3):
+        if not primitives:
+            raise CblRuntimeError("a composite needs at least one primitive")
+        if law not in LAWS:
+            raise CblRuntimeError(f"unknown control law '{law}'{did_you_mean(law, LAWS)}")
+        for name, v in (("gain", gain), ("max_step", max_step), ("damping", damping),
+                        ("rank_tol", rank_tol)):
+            if not (np.isfinite(v) and v >= 0):
+                raise CblRuntimeError(f"composite: {name} must be a finite number >= 0, not {v}")
+        self.primitives = tuple(primitives)
+        self.law, self.gain, self.max_step = law, float(gain), float(max_step)
+        self.damping, self.rank_tol = float(damping), float(rank_tol)
+        self.union = np.unique(np.concatenate([p.indices for p in self.primitives]))
+        n, m = self.union.size, len(self.primitives)
+        self._G = np.zeros((m, n))
+        self._rows = [self._row(i, p) for i, p in enumerate(self.primitives)]
+        self._N = np.zeros((n, n))
+        self._I = np.eye(n)
+        self._outer = np.zeros((n, n))
+        self._h = np.zeros(n)
+        self._tmp = np.zeros(n)
+        self.dtau = np.zeros(n)
+
+    def _row(self, i: int, p: Primitive) -> tuple[np.ndarray, np.ndarray, slice | np.ndarray | None]:
+        """(the primitive's gradient over the union, its grad buffer, where it goes)."""
+        pos = np.searchsorted(self.union, p.indices)
+        if pos.size == self.union.size:
+            return p.grad, p.grad, None  # it spans the union: use its buffer as is
+        if pos.size and np.all(np.diff(pos) == 1):
+            return self._G[i], p.grad, slice(int(pos[0]), int(pos[-1]) + 1)
+        return self._G[i], p.grad, pos
+
+    def tick(self, plant: "Plant") -> None:
+        """Evaluate every primitive, compose, cap the step and command the plant."""
+        for p in self.primitives:
+            p.evaluate()
+        self.compose()
+        plant.apply(self.union, self.dtau)
+
+    def compose(self) -> np.ndarray:
+        """dtau from the primitives' current phi and grad (no plant access)."""
+        dtau, h, tmp, outer = self.dtau, self._h, self._tmp, self._outer
+        dtau.fill(0.0)
+        pinv = self.law == "pinv"
+        N = None  # the identity, until a superior constrains the rest
+        for i in range(len(self.primitives) - 1, -1, -1):
+            p = self.primitives[i]
+            if not p.defined:
+                continue
+            g, grad, where = self._rows[i]
+            if where is not None:
+                g[where] = grad
+            phi = p.phi
+            gg = float(grad @ grad)
+            eps2 = (self.damping * phi) ** 2
+            w = phi / max(gg, eps2, _TINY) if pinv else phi
+            if N is None:
+                v = g
+            else:
+                v = np.matmul(N, g, out=h)
+            np.multiply(v, w, out=tmp)
+            np.add(dtau, tmp, out=dtau)
+            if i == 0:
+                break
+            c = gg if N is None else float(g @ v)
+            wn = 1.0 / max(c, self.rank_tol * self.rank_tol * gg, eps2, _TINY)
+            np.outer(v, v, out=outer)
+            np.multiply(outer, wn, out=outer)
+            if N is None:
+                N = np.subtract(self._I, outer, out=self._N)
+            else:
+                np.subtract(N, outer, out=N)
+        return self._finish(dtau)
+
+    def _finish(self, dtau: np.ndarray) -> np.ndarray:
+        np.multiply(dtau, -self.gain, out=dtau)
+        norm = float(np.sqrt(dtau @ dtau))
+        if not np.isfinite(norm):
+            raise CblRuntimeError(
+                "controller " + " <| ".join(p.text for p in self.primitives)
+                + " computed a non-finite step (a plant signal or Jacobian is not finite)")
+        if norm > self.max_step:
+            np.multiply(dtau, self.max_step / norm, out=dtau)
+        return dtau
