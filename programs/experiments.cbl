@@ -1,0 +1,38 @@
+# The simulated experiments of the paper's s.4.2 (Fig. 5), 100 trials each.
+robot dexter
+import "reach_touch.cbl"
+import "reach_touch_by_hand.cbl"
+import "flat_reach_touch.cbl"
+
+# Staged: learn the declarative policy with the left arm and hand on a small object in front or
+# out of view, then open the context to both arms, both hands and the rich scenes.
+experiment staged {
+    program reach_touch
+    trials 100
+    stage 30 episodes {
+        scenes small_front, small_hidden
+        only arm_left, hand_left
+    }
+    stage 170 episodes {
+        scenes large_center, small_left, small_right, small_left_moving_right, small_right_moving_left
+    }
+}
+
+# Concurrent: the rich context from the start; declarative and procedural policies learned
+# together.
+experiment concurrent {
+    program reach_touch
+    trials 100
+    stage 200 episodes {
+        scenes large_center, small_left, small_right, small_left_moving_right, small_right_moving_left
+    }
+}
+
+# Flat: the baseline without abstraction, on the same rich scenes.
+experiment flat {
+    program flat_reach_touch
+    trials 100
+    stage 200 episodes {
+        scenes large_center, small_left, small_right, small_left_moving_right, small_right_moving_left
+    }
+}
