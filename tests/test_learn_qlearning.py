@@ -1,0 +1,197 @@
+"""QTable: exact backups, convergence on a scripted chain, epsilon-greedy statistics, data."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cbl.errors import CblDataError, CblRuntimeError
+from cbl.learn.qlearning import QTable
+
+FWD, STAY = 0, 1
+CHAIN = [("s0",), ("s1",), ("s2",), ("goal",)]
+
+
+def table(seed: int = 0, n: int = 2, alpha: float = 0.1, gamma: float = 0.8,
+          epsilon: float = 0.2, **kw) -> QTable:
+    return QTable(n, alpha, gamma, epsilon, np.random.default_rng(seed), **kw)
+
+
+def chain_step(i: int, a: int) -> tuple[int, float, bool]:
+    """Deterministic chain s0 -> s1 -> s2 -> goal: FWD advances, STAY stays; +1 entering goal."""
+    j = i + 1 if a == FWD else i
+    return j, (1.0 if j == 3 and i != 3 else 0.0), j == 3
+
+
+def test_single_update_by_hand():
+    q = table()
+    q.update(("a",), 1, 1.0, ("b",), terminal=False)
+    assert q.value(("a",), 1) == pytest.approx(0.1)  # 0 + 0.1 (1 + 0.8 * 0 - 0)
+    q.update(("b",), 0, 0.5, ("c",), terminal=True)
+    assert q.value(("b",), 0) == pytest.approx(0.05)  # terminal: no bootstrap
+    q.update(("a",), 1, 1.0, ("b",), terminal=False)
+    assert q.value(("a",), 1) == pytest.approx(0.1 + 0.1 * (1.0 + 0.8 * 0.05 - 0.1))
+    assert q.value(("a",), 0) == 0.0 and q.value(("zzz",), 1) == 0.0
+
+
+def test_terminal_ignores_next_state_value():
+    q = table()
+    q.update(("b",), 0, 0.0, ("b",), terminal=False)
+    q.update(("b",), 0, 5.0, ("c",), terminal=False)  # Q(b,0) = 0.5
+    q.update(("a",), 0, 0.0, ("b",), terminal=True)
+    assert q.value(("a",), 0) == 0.0
+
+
+def hand_values(gamma: float) -> dict[tuple[tuple[str, ...], int], float]:
+    """Q* of the chain: FWD from s2 pays 1; each step back multiplies by gamma; STAY = gamma V*."""
+    v = {2: 1.0, 1: gamma, 0: gamma**2}
+    out = {}
+    for i in range(3):
+        out[(CHAIN[i], FWD)] = v[i]
+        out[(CHAIN[i], STAY)] = gamma * v[i]
+    return out
+
+
+def test_sweeps_converge_to_hand_values():
+    q = table(alpha=0.1, gamma=0.8)
+    for _ in range(2000):
+        for i in range(3):
+            for a in (FWD, STAY):
+                j, r, done = chain_step(i, a)
+                q.update(CHAIN[i], a, r, CHAIN[j], done)
+    for (s, a), v in hand_values(0.8).items():
+        assert q.value(s, a) == pytest.approx(v, abs=1e-9)
+    assert q.value(("s0",), STAY) == pytest.approx(0.512)
+
+
+def test_epsilon_greedy_episodes_learn_the_chain():
+    q = table(seed=3, alpha=0.2, gamma=0.8, epsilon=0.3)
+    for _ in range(1500):
+        i = 0
+        for _ in range(30):
+            a = q.choose(CHAIN[i])
+            j, r, done = chain_step(i, a)
+            q.update(CHAIN[i], a, r, CHAIN[j], done)
+            i = j
+            if done:
+                break
+    for (s, a), v in hand_values(0.8).items():
+        assert q.value(s, a) == pytest.approx(v, abs=0.02)
+    assert all(q.greedy(s) == FWD for s in CHAIN[:3])
+    assert q.policy() == {s: FWD for s in q.states()}
+
+
+def test_choice_frequencies():
+    q = table(seed=1, n=4, epsilon=0.2)
+    q.update(("s",), 2, 1.0, ("t",), True)
+    n = 20000
+    counts = np.bincount([q.choose(("s",)) for _ in range(n)], minlength=4) / n
+    assert counts[2] == pytest.approx(0.8 + 0.2 / 4, abs=0.01)
+    for a in (0, 1, 3):
+        assert counts[a] == pytest.approx(0.05, abs=0.01)
+
+
+def test_ties_are_broken_by_rng_and_greedy_is_deterministic():
+    q = table(seed=2, n=3, epsilon=0.0)
+    q.update(("s",), 0, 1.0, ("t",), True)
+    q.update(("s",), 2, 1.0, ("t",), True)
+    picks = np.bincount([q.choose(("s",)) for _ in range(4000)], minlength=3) / 4000
+    assert picks[1] == 0.0
+    assert picks[0] == pytest.approx(0.5, abs=0.04) and picks[2] == pytest.approx(0.5, abs=0.04)
+    assert {q.greedy(("s",)) for _ in range(50)} == {0}
+
+
+def test_explore_false_never_explores():
+    q = table(seed=4, n=5, epsilon=1.0)
+    q.update(("s",), 3, 1.0, ("t",), True)
+    assert {q.choose(("s",), explore=False) for _ in range(200)} == {3}
+
+
+def test_start_policy_wins_ties_only():
+    q = table(seed=5, n=3, epsilon=0.0, start=lambda s: 2 if s == ("s",) else None)
+    assert {q.choose(("s",)) for _ in range(100)} == {2}
+    assert q.greedy(("s",)) == 2
+    q.update(("s",), 0, 1.0, ("t",), True)  # learned value beats the starting rule
+    assert q.choose(("s",)) == 0 and q.greedy(("s",)) == 0
+    assert q.value(("s",), 2) == 0.0  # the start policy changes no value
+
+
+def run(seed: int) -> tuple[list[int], dict]:
+    q = table(seed=seed, alpha=0.3)
+    seq = []
+    for _ in range(100):
+        i = 0
+        for _ in range(10):
+            a = q.choose(CHAIN[i])
+            seq.append(a)
+            j, r, done = chain_step(i, a)
+            q.update(CHAIN[i], a, r, CHAIN[j], done)
+            i = j
+            if done:
+                break
+    return seq, q.to_json()
+
+
+def test_reproducible_with_a_seed():
+    assert run(11) == run(11)
+    assert run(11)[0] != run(12)[0]
+
+
+def test_json_round_trip():
+    _, d = run(7)
+    text = json.dumps(d, allow_nan=False)
+    q = QTable.from_json(json.loads(text), np.random.default_rng(0))
+    assert q.to_json() == d
+    assert q.states() == [tuple(e["state"]) for e in d["entries"]]
+
+
+@pytest.mark.parametrize("forge, words", [
+    (lambda d: d.pop("alpha"), "qtable.alpha: missing"),
+    (lambda d: d.update(kind="pickle"), "qtable.kind"),
+    (lambda d: d.update(gamma=1.5), "qtable.gamma"),
+    (lambda d: d.update(n_actions=0), "qtable.n_actions"),
+    (lambda d: d["entries"][0].update(values=[0.1]), "qtable.entries[0].values: must have 2"),
+    (lambda d: d["entries"][0].update(values=[0.1, "x"]), "qtable.entries[0].values[1]"),
+    (lambda d: d["entries"][0].update(state="s0"), "qtable.entries[0].state: must be a list"),
+    (lambda d: d["entries"].append(dict(d["entries"][0])), "appears twice"),
+    (lambda d: d["entries"].append({"state": ["a", "b"], "values": [0, 0]}), "different lengths"),
+    (lambda d: d.update(entries={}), "qtable.entries: must be a list"),
+])
+def test_forged_tables_are_rejected(forge, words):
+    _, d = run(1)
+    forge(d)
+    with pytest.raises(CblDataError) as e:
+        QTable.from_json(d, np.random.default_rng(0))
+    assert words in e.value.message
+
+
+def test_bad_calls_are_clear_errors():
+    q = table()
+    with pytest.raises(CblRuntimeError, match="not in 0..1"):
+        q.update(("s",), 2, 0.0, ("t",), False)
+    with pytest.raises(CblRuntimeError, match="tuple of strings"):
+        q.update(["s"], 0, 0.0, ("t",), False)  # type: ignore[arg-type]
+    with pytest.raises(CblRuntimeError, match="tuple of strings"):
+        q.choose(["s"])  # type: ignore[arg-type]
+    with pytest.raises(CblRuntimeError, match="epsilon"):
+        table(epsilon=1.2)
+    with pytest.raises(CblRuntimeError, match="at least one action"):
+        table(n=0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(q0=st.floats(-10, 10), r=st.floats(-10, 10), nxt=st.floats(-10, 10),
+       alpha=st.floats(0, 1), gamma=st.floats(0, 1), terminal=st.booleans())
+def test_update_moves_toward_the_target(q0, r, nxt, alpha, gamma, terminal):
+    """|Q' - target| = (1 - alpha) |Q - target| for any values (the backup is a contraction)."""
+    q = QTable(2, 1.0, 0.0, 0.0, np.random.default_rng(0))
+    q.update(("s",), 0, q0, ("end",), True)  # Q(s,0) = q0
+    q.update(("t",), 1, nxt, ("end",), True)  # max Q(t, .) = max(nxt, 0)
+    q.alpha, q.gamma = alpha, gamma
+    target = r + (0.0 if terminal else gamma * max(nxt, 0.0))
+    q.update(("s",), 0, r, ("t",), terminal)
+    assert abs(q.value(("s",), 0) - target) == pytest.approx((1 - alpha) * abs(q0 - target), abs=1e-9)
