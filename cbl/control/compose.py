@@ -43,9 +43,10 @@ _TINY = float(np.finfo(float).tiny)
 class Composite:
     """A controller action: ``primitives[0]`` lowest priority, ``primitives[-1]`` highest.
 
-    ``gain``: scales the step (pinv: 1 halves a linear error per tick). ``max_step``: the
-    largest norm of one tick's dtau, in motor units. ``damping``: 1/motor unit, see the module
-    docstring. ``rank_tol``: how close to parallel two gradients may come before damping.
+    ``gain``: scales the step (pinv: the first-order change of phi is -gain * phi per tick,
+    so 1 halves a linear error). ``max_step``: the largest norm of one tick's dtau, in motor
+    units (``inf``: no cap). ``damping``: in 1/motor unit, see the module docstring.
+    ``rank_tol``: how close to parallel two gradients may come before damping.
     ``dtau`` holds the last command (over ``union``).
     """
 
@@ -55,10 +56,11 @@ class Composite:
             raise CblRuntimeError("a composite needs at least one primitive")
         if law not in LAWS:
             raise CblRuntimeError(f"unknown control law '{law}'{did_you_mean(law, LAWS)}")
-        for name, v in (("gain", gain), ("max_step", max_step), ("damping", damping),
-                        ("rank_tol", rank_tol)):
+        for name, v in (("gain", gain), ("damping", damping), ("rank_tol", rank_tol)):
             if not (np.isfinite(v) and v >= 0):
                 raise CblRuntimeError(f"composite: {name} must be a finite number >= 0, not {v}")
+        if not max_step > 0:  # inf: no cap
+            raise CblRuntimeError(f"composite: max_step must be > 0, not {max_step}")
         self.primitives = tuple(primitives)
         self.law, self.gain, self.max_step = law, float(gain), float(max_step)
         self.damping, self.rank_tol = float(damping), float(rank_tol)

@@ -1,0 +1,218 @@
+"""Composite: the paper's prioritized law against a direct implementation, priority preserved
+under <|, undefined primitives, damping near singularities, the step cap, the laws."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from cbl.control.compose import Composite
+from cbl.control.primitive import Primitive
+from cbl.errors import CblRuntimeError
+from cbl.lang.checked import PotentialDef
+from cbl.testing import Map, MapPlant, make_robot
+from cbl.testing.mapplant import linear_map
+
+EXACT = dict(damping=0.0, rank_tol=0.0, max_step=np.inf, gain=1.0)
+
+
+def zero_ref(name: str) -> PotentialDef:
+    return PotentialDef(name, "x", "theta", "quadratic", {"reference": 0.0})
+
+
+@st.composite
+def stacks(draw, levels: int = 3):
+    """``levels`` primitives on random, overlapping effectors of a 7-variable plant, each a
+    quadratic potential of a random linear signal; plus the plant."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    n = 7
+    effs, sigs = {}, {}
+    for i in range(levels):
+        k = int(rng.integers(2, n + 1))
+        effs[f"e{i}"] = sorted(rng.choice(n, size=k, replace=False).tolist())
+        m = int(rng.integers(1, 4))
+        sigs[f"s{i}"] = linear_map(rng.normal(size=(m, n)), rng.normal(size=m))
+    robot = make_robot("stack", {s: "x" for s in sigs}, list(effs))
+    plant = MapPlant(robot, n, effs, sigs, q=rng.normal(size=n))
+    prims = [Primitive(zero_ref(f"p{i}"), f"s{i}", f"e{i}", plant) for i in range(levels)]
+    return plant, prims
+
+
+def embedded(p: Primitive, union: np.ndarray) -> np.ndarray:
+    g = np.zeros(union.size)
+    g[np.searchsorted(union, p.indices)] = p.grad
+    return g
+
+
+def paper_law(prims: list[Primitive], union: np.ndarray) -> np.ndarray:
+    """dtau = -(J_k# phi_k + N_k J_{k-1}# phi_{k-1} + ...), N from the stacked superiors."""
+    n = union.size
+    dtau, stack = np.zeros(n), []
+    for p in reversed(prims):
+        J = embedded(p, union)[None, :]
+        term = np.linalg.pinv(J)[:, 0] * p.phi
+        if stack:
+            S = np.vstack(stack)
+            term = (np.eye(n) - np.linalg.pinv(S) @ S) @ term
+        dtau += term
+        stack.append(J[0])
+    return -dtau
+
+
+def well_conditioned(prims: list[Primitive], union: np.ndarray) -> bool:
+    G = np.vstack([embedded(p, union) for p in prims])
+    s = np.linalg.svd(G / np.linalg.norm(G, axis=1, keepdims=True), compute_uv=False)
+    return s.min() > 1e-3 and all(np.linalg.norm(p.grad) > 1e-6 for p in prims)
+
+
+@settings(max_examples=60, deadline=None)
+@given(stacks())
+def test_composite_is_the_papers_prioritized_law(case):
+    plant, prims = case
+    comp = Composite(prims, **EXACT)
+    for p in prims:
+        p.evaluate()
+    assume(well_conditioned(prims, comp.union))
+    assert np.allclose(comp.compose(), paper_law(prims, comp.union), rtol=1e-7, atol=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(stacks(levels=2))
+def test_inferior_does_not_change_the_superiors_first_order_progress(case):
+    """a <| b: J_b dtau is the same with and without a (and equals -phi_b)."""
+    plant, (a, b) = case
+    both = Composite([a, b], **EXACT)
+    alone = Composite([b], **EXACT)
+    for p in (a, b):
+        p.evaluate()
+    assume(well_conditioned([a, b], both.union))
+    with_a = embedded(b, both.union) @ both.compose()
+    without = b.grad @ alone.compose()
+    assert np.isclose(with_a, without, rtol=1e-7, atol=1e-9)
+    assert np.isclose(without, -b.phi, rtol=1e-7)
+
+
+@settings(max_examples=60, deadline=None)
+@given(stacks(levels=3))
+def test_every_superior_keeps_its_progress_in_three_levels(case):
+    plant, (a, b, c) = case
+    full = Composite([a, b, c], **EXACT)
+    for p in (a, b, c):
+        p.evaluate()
+    assume(well_conditioned([a, b, c], full.union))
+    dtau = full.compose().copy()
+    top = Composite([b, c], **EXACT)
+    top_dtau = top.compose()
+    # c sees only its own term; b sees what it sees in b <| c
+    assert np.isclose(embedded(c, full.union) @ dtau, -c.phi, rtol=1e-7, atol=1e-9)
+    jb_full = embedded(b, full.union) @ dtau
+    jb_top = embedded(b, top.union) @ top_dtau
+    assert np.isclose(jb_full, jb_top, rtol=1e-6, atol=1e-9)
+
+
+def test_undefined_primitives_contribute_nothing_and_constrain_nothing():
+    robot = make_robot("m", {"s": "x", "t": "x"}, ["e"])
+    A = np.array([[1.0, 2.0, 0.5]])
+    visible = {"t": True}
+    plant = MapPlant(robot, 3, {"e": [0, 1, 2]},
+                     {"s": linear_map(np.array([[0.3, -1.0, 2.0]]), np.array([1.0])),
+                      "t": Map(lambda q: (A @ q + 1.0) if visible["t"] else None, lambda q: A)},
+                     q=np.array([0.1, 0.2, 0.3]))
+    lo, hi = Primitive(zero_ref("lo"), "s", "e", plant), Primitive(zero_ref("hi"), "t", "e", plant)
+    both, alone = Composite([lo, hi], **EXACT), Composite([lo], **EXACT)
+    visible["t"] = False
+    lo.evaluate(), hi.evaluate()
+    assert not hi.defined
+    assert np.allclose(both.compose(), alone.compose())
+
+
+def test_gradients_embed_into_the_union_columns():
+    robot = make_robot("m", {"s": "x", "t": "x"}, ["a", "b"])
+    plant = MapPlant(robot, 6, {"a": [4, 0], "b": [5, 2]},  # unsorted, interleaved
+                     {"s": linear_map(np.eye(6)[[0, 4]], np.array([1.0, 2.0])),
+                      "t": linear_map(np.eye(6)[[2, 5]], np.array([3.0, 4.0]))})
+    pa = Primitive(zero_ref("pa"), "s", "a", plant)
+    pb = Primitive(zero_ref("pb"), "t", "b", plant)
+    comp = Composite([pa, pb], **EXACT)
+    assert comp.union.tolist() == [0, 2, 4, 5]
+    comp.tick(plant)
+    assert np.allclose(comp.dtau, paper_law([pa, pb], comp.union))
+    # disjoint effectors on identity maps: each error halves (gain 1)
+    after = [plant.signal("s"), plant.signal("t")]
+    assert np.allclose(after[0], [0.5, 1.0]) and np.allclose(after[1], [1.5, 2.0])
+
+
+def singular_plant(shrink: float) -> tuple[MapPlant, list[Primitive]]:
+    """Two superiors with (nearly) parallel gradients, and a gradient of size ``shrink``."""
+    robot = make_robot("m", {"s": "x", "t": "x", "u": "x"}, ["e"])
+    plant = MapPlant(robot, 3, {"e": [0, 1, 2]},
+                     {"s": linear_map(np.array([[0.0, 1.0, 1.0]]), np.array([1.0])),
+                      "t": linear_map(np.array([[1.0, shrink, 0.0]]), np.array([1.0])),
+                      "u": linear_map(np.array([[1.0, 0.0, 0.0]]) * shrink, np.array([1.0]))})
+    return plant, [Primitive(zero_ref(n), s, "e", plant)
+                   for n, s in (("p0", "s"), ("p1", "t"), ("p2", "u"))]
+
+
+@pytest.mark.parametrize("shrink", [1e-3, 1e-6, 1e-9, 1e-12, 0.0])
+def test_damped_composite_stays_finite_near_singularities(shrink):
+    plant, prims = singular_plant(shrink)
+    comp = Composite(prims, damping=0.5, max_step=np.inf)
+    comp.tick(plant)
+    assert np.all(np.isfinite(comp.dtau))
+    # each damped term is at most 1/damping, so three terms at most 3 / 0.5
+    assert np.linalg.norm(comp.dtau) <= 3 / 0.5 + 1e-9
+
+
+def test_without_damping_a_vanishing_gradient_would_blow_up():
+    plant, prims = singular_plant(1e-9)
+    exact = Composite(prims[2:], damping=0.0, max_step=np.inf)
+    exact.tick(plant)
+    assert np.linalg.norm(exact.dtau) > 1e8  # what the damping is there to prevent
+
+
+def test_step_is_capped_at_max_step_in_the_same_direction():
+    plant, prims = singular_plant(1.0)
+    free = Composite(prims, max_step=np.inf)
+    for p in prims:
+        p.evaluate()
+    d = free.compose().copy()
+    capped = Composite(prims, max_step=0.01)
+    c = capped.compose()
+    assert np.isclose(np.linalg.norm(c), 0.01)
+    assert np.allclose(c / 0.01, d / np.linalg.norm(d))
+
+
+def test_transpose_law_uses_J_transpose_phi():
+    plant, prims = singular_plant(1.0)
+    a, b = prims[0], prims[1]
+    comp = Composite([a, b], law="transpose", gain=0.5, damping=0.0, rank_tol=0.0, max_step=np.inf)
+    for p in (a, b):
+        p.evaluate()
+    gb, ga = b.grad, a.grad
+    N = np.eye(3) - np.outer(gb, gb) / (gb @ gb)
+    assert np.allclose(comp.compose(), -0.5 * (gb * b.phi + N @ ga * a.phi))
+
+
+def test_a_single_primitive_composite_spans_its_effector():
+    plant, prims = singular_plant(1.0)
+    comp = Composite(prims[:1], **EXACT)
+    comp.tick(plant)
+    assert comp.union.tolist() == [0, 1, 2]
+    assert np.isclose(prims[0].grad @ comp.dtau, -prims[0].phi)
+
+
+def test_bad_options_and_non_finite_steps_are_errors():
+    plant, prims = singular_plant(1.0)
+    with pytest.raises(CblRuntimeError, match="unknown control law 'pinvv'.*pinv"):
+        Composite(prims, law="pinvv")
+    with pytest.raises(CblRuntimeError, match="at least one"):
+        Composite([])
+    with pytest.raises(CblRuntimeError, match="gain"):
+        Composite(prims, gain=-1.0)
+    with pytest.raises(CblRuntimeError, match="max_step"):
+        Composite(prims, max_step=0.0)
+    plant.q[:] = np.nan
+    with pytest.raises(CblRuntimeError, match=r"p0\(s, e\).*non-finite"):
+        Composite(prims).tick(plant)
