@@ -55,3 +55,4 @@ def test_split_text():
     e = FeatureEncoder.for_robot(DEXTER, ("volume", "locale"))
     assert e.split_text(0, 0.0041) == ("volume <= 0.0041", "volume > 0.0041")
     assert e.split_text(1, 0.5) == ("locale != left", "locale = left")
+    assert e.split_text(0, float("inf")) == ("volume known", "volume unknown")

@@ -56,6 +56,8 @@ class FeatureEncoder:
     def split_text(self, column: int, threshold: float) -> tuple[str, str]:
         """How ``x[column] <= threshold`` and its negation read to a person."""
         name = self.columns[column]
+        if threshold == float("inf"):  # sklearn's "known values left, NaN right" split
+            return f"{name} known", f"{name} unknown"
         if "=" in name and 0.0 < threshold < 1.0:  # a one-hot column
             feat, value = name.split("=", 1)
             return f"{feat} != {value}", f"{feat} = {value}"
