@@ -26,6 +26,7 @@ from cbl.lang.checked import (
     ProgramAction,
     ProgramDef,
 )
+from cbl.learn.reward import RewardFunction
 from cbl.runtime.binding import Binder, CyclingBinder, compatible_bindings
 from cbl.runtime.observer import Observer, Observers, PrimitiveSample, TickView
 from cbl.runtime.params import RunParams
@@ -128,6 +129,7 @@ class Interpreter:
         self._primitives: dict[str, Primitive] = {}
         self._composites: dict[tuple[str, Binding], Composite] = {}
         self._cycles: dict[str, _Cycle] = {}
+        self._rewards: dict[str, RewardFunction] = {}
         self._stack: list[_Run] = []
         self._transitions: list[Transition] = []
         self.ticks = 0
@@ -241,8 +243,7 @@ class Interpreter:
             reason = self._run_controller(run, action, binding, state)
             self._judge(action, binding, reason)
         next_state = run.state()
-        reward = sum(r.value for r in program.rewards
-                     if r.pattern.matches(next_state) and not r.pattern.matches(state))
+        reward = self._reward_of(program)(state, next_state)
         terminal = any(g.matches(next_state) for g in program.goals) or reason == "plant"
         t = Transition(program.name, run.depth, state, index, action.text, binding, next_state,
                        float(reward), self.ticks - t0, float(self.plant.time), terminal, reason)
@@ -321,6 +322,12 @@ class Interpreter:
         if comp is None:
             comp = self._composites[k] = Composite(prims, **self.params.composite_options())
         return comp
+
+    def _reward_of(self, program: ProgramDef) -> RewardFunction:
+        fn = self._rewards.get(program.name)
+        if fn is None:
+            fn = self._rewards[program.name] = RewardFunction.of(program)
+        return fn
 
     def _sampled(self, p: PrimitiveDef) -> bool:
         return self.checked.potentials[p.potential].params.get("reference") == "sampled"

@@ -1,0 +1,149 @@
+"""The interpreter on the planar test plant: programs shaped like those of programs/ run to their goals."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from cbl.errors import CblRuntimeError
+from cbl.lang.load import load_program
+from cbl.runtime.interpreter import Interpreter
+from cbl.runtime.observer import Observer, TickView
+from cbl.runtime.results import Transition
+from cbl.testing.planar import PlanarPlant
+
+PROGRAMS = Path(__file__).parent / "programs" / "planar.cbl"
+
+
+@pytest.fixture(scope="module")
+def checked():
+    return load_program(PROGRAMS)
+
+
+class Trace(Observer):
+    tick_every = 1
+
+    def __init__(self) -> None:
+        self.transitions: list[Transition] = []
+        self.ticks: list[TickView] = []
+        self.events: list[str] = []
+
+    def on_episode_start(self, episode, scene, seed):
+        self.events.append("episode")
+
+    def on_transition(self, t):
+        self.transitions.append(t)
+
+    def on_tick(self, view):
+        self.ticks.append(view)
+
+    def on_episode_end(self, result, context):
+        self.events.append("end")
+
+
+def run(checked, program, scene, seed=1, **kw):
+    trace = Trace()
+    interp = Interpreter(checked, PlanarPlant(checked.robot), observers=[trace], **kw)
+    ep = interp.run_episode(program, scene=scene, seed=seed)
+    return ep, trace, interp
+
+
+def test_reach_walks_x_0_1(checked):
+    ep, trace, _ = run(checked, "reach_only", "front")
+    assert ep.goal and ep.result.predicate == "1"
+    symbols = [v.primitives[0].symbol for v in trace.ticks]
+    assert symbols[0] == "0" and symbols[-1] == "1"
+    assert [t.state for t in trace.transitions][0] == ("X",)
+    # phi falls while the reach runs
+    phis = [v.primitives[0].phi for v in trace.ticks]
+    assert phis[-1] < 0.01 * phis[0]
+
+
+def test_target_absent_gives_undefined(checked):
+    ep, trace, _ = run(checked, "reach_only", "absent")
+    assert not ep.goal and ep.result.predicate == "-"
+    assert all(t.next_state == ("-",) for t in trace.transitions)
+    assert ep.result.outcome == "limit"
+
+
+def test_reach_touch_front_follows_fig4(checked):
+    ep, trace, _ = run(checked, "reach_touch", "front")
+    states = [t.state for t in trace.transitions] + [trace.transitions[-1].next_state]
+    assert states[0] == ("X", "X", "X")
+    assert states[1] == ("X", "0", "-")  # target in view: reaching, no contact
+    assert states[-1][2] == "1"
+    assert ep.goal and ep.reward == 1.0
+
+
+def test_reach_touch_hidden_uses_saccade_track(checked):
+    ep, trace, _ = run(checked, "reach_touch", "hidden")
+    top = [t for t in trace.transitions if t.depth == 0]
+    assert top[0].next_state == ("X", "-", "-")
+    assert top[1].action_text == "saccade_track"
+    assert top[1].next_state[:2] == ("1", "0")  # found: reach's reference appeared
+    inner = [t for t in trace.transitions if t.depth == 1]
+    assert inner and {t.program for t in inner} == {"saccade_track"}
+    assert ep.goal
+
+
+def test_saccade_track_loops_until_found(checked):
+    ep, trace, _ = run(checked, "saccade_track", "hidden")
+    actions = [t.action_text for t in trace.transitions]
+    assert actions[0] == "track(q, head)"
+    assert "saccade(theta, head)" in actions
+    assert trace.transitions[-1].next_state[1] == "1"
+    assert ep.goal
+
+
+def test_program_predicate_is_minus_on_limit_and_one_on_goal(checked):
+    ep, trace, _ = run(checked, "outer", "absent")
+    first = [t for t in trace.transitions if t.depth == 0][0]
+    assert first.action_text == "short_search" and first.next_state[0] == "-"
+    ep2, trace2, _ = run(checked, "outer", "front")
+    first2 = [t for t in trace2.transitions if t.depth == 0][0]
+    assert first2.next_state[0] == "1"
+    assert ep2.goal
+
+
+def test_touch_under_reach_keeps_reach_rate(checked):
+    """With touch <| reach, the reach converges as fast as it does alone."""
+    def reach_ticks(program):
+        ep, trace, _ = run(checked, program, "front", seed=3)
+        phis = [next(p.phi for p in v.primitives if p.potential == "reach") for v in trace.ticks]
+        return next(i for i, phi in enumerate(phis) if phi < 0.05 * phis[0])
+
+    alone, composed = reach_ticks("reach_only"), reach_ticks("reach_touch")
+    assert abs(alone - composed) <= 2
+
+
+def test_transitions_are_frozen_values(checked):
+    ep, trace, _ = run(checked, "reach_only", "front")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        trace.transitions[0].reward = 5.0  # type: ignore[misc]
+    assert trace.events == ["episode", "end"]
+
+
+def test_reproducible_with_seed(checked):
+    a, _, _ = run(checked, "reach_touch", "hidden", seed=7)
+    b, _, _ = run(checked, "reach_touch", "hidden", seed=7)
+    assert [t.next_state for t in a.result.transitions] == [t.next_state for t in b.result.transitions]
+    assert a.result.ticks == b.result.ticks
+
+
+def test_learned_program_without_policy_is_a_clear_error(tmp_path, checked):
+    src = PROGRAMS.read_text() + """
+program learner {
+    actions { reach(x, arm) }
+    state (reach)
+    learn qlearning()
+    goal (1)
+}
+"""
+    f = tmp_path / "learner.cbl"
+    f.write_text(src.replace("robot planar", f"robot planar"))
+    (tmp_path / "robots").symlink_to(PROGRAMS.parent.parent / "robots")
+    c = load_program(f)
+    with pytest.raises(CblRuntimeError, match="learns its policy"):
+        Interpreter(c, PlanarPlant(c.robot)).run_episode("learner", scene="front")
