@@ -1,7 +1,90 @@
-"""The `cbl` command (placeholder until the language issue lands)."""
+"""The ``cbl`` command: a small dispatcher over the modules in :mod:`cbl.commands`.
+
+Each command lives in ``cbl/commands/NAME.py`` with ``add_arguments(parser)`` and
+``run(args) -> int``. Only the command that runs is imported, so ``cbl check`` never pays for
+numpy, MuJoCo or Rerun. Exit status: 0 clean, 1 errors in the user's files, 2 usage errors,
+130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
 import sys
+from types import ModuleType
+
+from cbl import __version__
+from cbl.errors import CblError, CblUsageError
+
+COMMANDS = ("check", "fmt")
 
 
 def main(argv: list[str] | None = None) -> int:
-    print("cbl: not yet implemented", file=sys.stderr)
-    return 2
+    args_in = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in args_in
+    try:
+        return _dispatch(args_in)
+    except KeyboardInterrupt:
+        if debug:
+            raise
+        print("cbl: interrupted", file=sys.stderr)
+        return 130
+    except CblUsageError as e:
+        if debug:
+            raise
+        print(f"cbl: {e.render()}", file=sys.stderr)
+        return 2
+    except CblError as e:
+        if debug:
+            raise
+        print(e.render(), file=sys.stderr)
+        return 1
+    except BrokenPipeError:
+        return 1
+    except Exception as e:  # a bug in CBL: say so briefly; --debug shows the traceback
+        if debug:
+            raise
+        print(f"cbl: internal error: {type(e).__name__}: {e} (run with --debug for the "
+              f"traceback)", file=sys.stderr)
+        return 3
+
+
+def _dispatch(argv: list[str]) -> int:
+    chosen = next((a for a in argv if not a.startswith("-")), None)
+    names = (chosen,) if chosen in COMMANDS else COMMANDS
+    parser = _parser({n: _module(n) for n in names})
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # argparse: --help, --version (0) or a usage error (2)
+        return int(e.code or 0)
+    if args.command is None:
+        parser.print_usage(sys.stderr)
+        print("cbl: error: name a command: " + ", ".join(COMMANDS), file=sys.stderr)
+        return 2
+    return int(args.run(args))
+
+
+def _module(name: str) -> ModuleType:
+    return importlib.import_module(f"cbl.commands.{name}")
+
+
+def _parser(modules: dict[str, ModuleType]) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="cbl", description="CBL, the Control Basis Language.")
+    parser.add_argument("--version", action="version", version=f"cbl {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show Python tracebacks instead of short error messages")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, module in modules.items():
+        doc = (module.__doc__ or "").strip().splitlines()
+        p = sub.add_parser(name, help=doc[0] if doc else None,
+                           description=" ".join(doc) if doc else None)
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help=argparse.SUPPRESS)
+        module.add_arguments(p)
+        p.set_defaults(run=module.run)
+    return parser
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -20,8 +20,7 @@ program flat_reach_touch {
         reach(x_sat, arm_right) <| touch(f_hand_right, hand_right)
         reach(x_sat, arm_both) <| touch(f_hand_both, hand_both)
     }
-    state (saccade_track, reach_left, reach_right, reach_both,
-           touch_left, touch_right, touch_both, locale, scale, motion)
+    state (saccade_track, reach_left, reach_right, reach_both, touch_left, touch_right, touch_both, locale, scale, motion)
     reward 1 at (_, _, _, _, 1, _, _, _, _, _)
     reward 1 at (_, _, _, _, _, 1, _, _, _, _)
     reward 1 at (_, _, _, _, _, _, 1, _, _, _)

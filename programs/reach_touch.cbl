@@ -4,8 +4,8 @@
 robot dexter
 import "saccade_track.cbl"
 
-potential reach : x -> theta = quadratic()                  # the palm to the target
-potential touch : f -> theta = quadratic(reference = 2.0)   # 2 N on each fingertip
+potential reach : x -> theta = quadratic()                 # the palm to the target
+potential touch : f -> theta = quadratic(reference = 2.0)  # 2 N on each fingertip
 
 program reach_touch {
     actions {
@@ -18,7 +18,7 @@ program reach_touch {
     state (saccade_track, reach, touch)
     reward 1 at (_, _, 1)
     goal (_, _, 1)
-    limit 30                  # a run that has not touched after 30 actions ends
+    limit 30  # a run that has not touched after 30 actions ends
     learn qlearning(alpha = 0.1, gamma = 0.8, epsilon = 0.2)
     procedural tree(features = [position, velocity, volume])
 }

@@ -10,12 +10,12 @@ program reach_touch_by_hand {
     }
     state (saccade_track, reach, touch)
     policy {
-        (X, X, X) => touch(f, hand) <| reach(x, arm)   # try first: is the object in view?
-        (X, 0, -) => touch(f, hand) <| reach(x, arm)   # reaching, no contact yet
-        (X, 0, 0) => touch(f, hand) <| reach(x, arm)   # contact: keep going until both converge
+        (X, X, X) => touch(f, hand) <| reach(x, arm)  # try first: is the object in view?
+        (X, 0, -) => touch(f, hand) <| reach(x, arm)  # reaching, no contact yet
+        (X, 0, 0) => touch(f, hand) <| reach(x, arm)  # contact: keep going until both converge
         (X, 1, 0) => touch(f, hand) <| reach(x, arm)
-        (X, 1, -) => touch(f, hand) <| reach(x, arm)   # reach done without contact: again
-        (X, -, -) => saccade_track                     # nothing in view: search for it
+        (X, 1, -) => touch(f, hand) <| reach(x, arm)  # reach done without contact: again
+        (X, -, -) => saccade_track                    # nothing in view: search for it
         # after saccade_track has found the object, the same with its predicate 1
         (1, 0, -) => touch(f, hand) <| reach(x, arm)
         (1, 0, 0) => touch(f, hand) <| reach(x, arm)

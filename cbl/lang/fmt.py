@@ -25,13 +25,32 @@ class _Line:
     depth: int
     text: str
     closing: bool = False  # a '}' line: own-line comments before it belong inside the block
+    comment: str | None = None  # an end-of-line comment, without its '#'
 
 
 def format_module(module: ast.Module) -> str:
     lines = _decl_lines(module.decls)
     lines = _place_comments(lines, module.comments)
     out = [(INDENT * ln.depth + ln.text).rstrip() if ln.text else "" for ln in lines]
+    _align_comments(out, lines)
     return "\n".join(out) + "\n" if out else ""
+
+
+def _align_comments(out: list[str], lines: list[_Line]) -> None:
+    """End-of-line comments on consecutive lines of one block start in one column."""
+    i = 0
+    while i < len(lines):
+        if lines[i].comment is None:
+            i += 1
+            continue
+        j = i
+        while (j < len(lines) and lines[j].comment is not None
+               and lines[j].depth == lines[i].depth):
+            j += 1
+        width = max(len(out[k]) for k in range(i, j))
+        for k in range(i, j):
+            out[k] = out[k].ljust(width) + "  #" + lines[k].comment  # type: ignore[operator]
+        i = j
 
 
 # --- values and actions -------------------------------------------------------------------
@@ -226,8 +245,7 @@ def _place_comments(lines: list[_Line], comments: tuple[ast.Comment, ...]) -> li
         for c in before.get(i, ()):
             out.append(_Line(None, ln.depth + (1 if ln.closing else 0), "#" + c.text))
         if i in trailing:
-            ln = _Line(ln.key, ln.depth, ln.text + "".join(f"  #{t}" for t in trailing[i][:1])
-                       + "".join(f" #{t}" for t in trailing[i][1:]), ln.closing)
+            ln = _Line(ln.key, ln.depth, ln.text, ln.closing, " #".join(trailing[i]))
         out.append(ln)
     out += [_Line(None, 0, "#" + c.text) for c in at_end]
     return out

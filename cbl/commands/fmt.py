@@ -1,0 +1,53 @@
+"""Format programs in the canonical form (comments kept).
+
+Prints the formatted text; --write rewrites the files in place; --check only reports the
+files that would change and exits 1 if there are any.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from cbl.commands import existing_files
+from cbl.errors import CblUsageError, ErrorList
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("files", nargs="+", metavar="FILE", help=".cbl files to format")
+    parser.add_argument("--write", action="store_true", help="rewrite the files in place")
+    parser.add_argument("--check", action="store_true",
+                        help="change nothing; exit 1 if a file is not formatted")
+
+
+def run(args: argparse.Namespace) -> int:
+    from cbl.lang.fmt import format_module
+    from cbl.lang.parse import parse
+
+    if args.write and args.check:
+        raise CblUsageError("--write and --check exclude each other")
+    status = 0
+    for path in existing_files(args.files):
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            print(f"{path}: not UTF-8 text", file=sys.stderr)
+            status = 1
+            continue
+        try:
+            formatted = format_module(parse(text, str(path)))
+        except ErrorList as e:
+            print(e.render(), file=sys.stderr)
+            status = 1
+            continue
+        if args.check:
+            if formatted != text:
+                print(f"would reformat {path}")
+                status = 1
+        elif args.write:
+            if formatted != text:
+                path.write_text(formatted, encoding="utf-8")
+                print(f"reformatted {path}")
+        else:
+            sys.stdout.write(formatted)
+    return status
