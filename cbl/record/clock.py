@@ -1,0 +1,60 @@
+"""The recording's timelines: plant time and ticks made continuous across episodes.
+
+A plant's clock restarts at every episode; the recording's ``sim_time`` and ``tick`` go on, each
+episode starting one tick after the last one ended, so episodes lie side by side on one axis.
+"""
+
+from __future__ import annotations
+
+import rerun as rr
+
+from cbl.record import paths as P
+
+
+class Clock:
+    def __init__(self, dt: float | None = None):
+        self.dt = dt  # seconds per control tick, when the plant says
+        self.episode = 0
+        self.tick_offset = 0
+        self.time_offset = 0.0
+        self.tick = 0  # last known tick and time within the episode
+        self.time = 0.0
+        self._end_tick = 0
+        self._end_time = 0.0
+        self._started = False
+
+    def start_episode(self, episode: int) -> None:
+        self.episode = episode
+        if self._started:
+            self.tick_offset = self._end_tick + 1
+            self.time_offset = self._end_time + (self.dt or 0.0)
+        self._started = True
+        self.tick, self.time = 0, 0.0
+
+    def end_episode(self, ticks: int, time: float) -> None:
+        self.at(ticks, time)
+        self._end_tick, self._end_time = self.global_tick(), self.global_time()
+
+    def at(self, tick: int, time: float) -> None:
+        """The plant is at ``tick`` and ``time`` of its episode."""
+        self._started = True
+        self.tick, self.time = max(tick, self.tick), max(time, self.time)
+        self._end_tick = max(self._end_tick, self.global_tick())
+        self._end_time = max(self._end_time, self.global_time())
+
+    def at_time(self, time: float) -> None:
+        """Only the plant time is known: the tick follows from the control step."""
+        tick = round(time / self.dt) if self.dt else self.tick
+        self.at(tick, time)
+
+    def global_tick(self, tick: int | None = None) -> int:
+        return self.tick_offset + (self.tick if tick is None else tick)
+
+    def global_time(self, time: float | None = None) -> float:
+        return self.time_offset + (self.time if time is None else time)
+
+    def stamp(self, rec: rr.RecordingStream) -> None:
+        """Set all three timelines to now, for the next ``rec.log``."""
+        rec.set_time(P.EPISODE, sequence=self.episode)
+        rec.set_time(P.TICK, sequence=self.global_tick())
+        rec.set_time(P.SIM_TIME, duration=self.global_time())

@@ -1,0 +1,81 @@
+"""The policy graph of one program as the run discovers it (paper Fig. 1 and Fig. 4).
+
+States are nodes, added when first visited. Rerun's graph edges carry no labels, so each action
+taken in a state is a small node labelled with the action, between the state and every state
+it led to: ``(X--) -> [saccade_track] -> (X0-)``. The current state is drawn larger and in
+orange, goal states in green.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import rerun as rr
+
+from cbl.lang.checked import PatternDef
+from cbl.runtime.results import State, Transition
+
+CURRENT = (255, 140, 0)
+VISITED = (70, 130, 180)
+GOAL = (60, 170, 75)
+ACTION = (150, 150, 150)
+RADIUS = {"current": 14.0, "state": 9.0, "action": 4.0}
+
+
+def state_label(state: State) -> str:
+    """Paper style ``(X0-)`` for predicate states, ``(X, left, 0)`` once a feature appears."""
+    if all(len(s) == 1 for s in state):
+        return "(" + "".join(state) + ")"
+    return "(" + ", ".join(state) + ")"
+
+
+class PolicyGraph:
+    def __init__(self, goals: Sequence[PatternDef] = ()):
+        self.goals = tuple(goals)
+        self.states: dict[State, None] = {}
+        self.actions: dict[tuple[State, int], str] = {}  # (state, action) -> action text
+        self.edges: dict[tuple[str, str], None] = {}
+        self.current: State | None = None
+
+    def visit(self, state: State) -> bool:
+        """``state`` is now current; True when the picture changed."""
+        changed = state != self.current or state not in self.states
+        self.states.setdefault(state, None)
+        self.current = state
+        return changed
+
+    def transition(self, t: Transition) -> None:
+        self.states.setdefault(t.state, None)
+        self.states.setdefault(t.next_state, None)
+        self.actions.setdefault((t.state, t.action), t.action_text)
+        a = _action_id(t.state, t.action)
+        self.edges.setdefault((_state_id(t.state), a), None)
+        self.edges.setdefault((a, _state_id(t.next_state)), None)
+        self.current = t.next_state
+
+    def archetypes(self) -> tuple[rr.GraphNodes, rr.GraphEdges]:
+        ids, labels, colors, radii = [], [], [], []
+        for s in self.states:
+            ids.append(_state_id(s))
+            labels.append(state_label(s))
+            kind = "current" if s == self.current else "state"
+            colors.append(CURRENT if kind == "current" else GOAL if self._goal(s) else VISITED)
+            radii.append(RADIUS[kind])
+        for (s, a), text in self.actions.items():
+            ids.append(_action_id(s, a))
+            labels.append(text)
+            colors.append(ACTION)
+            radii.append(RADIUS["action"])
+        nodes = rr.GraphNodes(ids, labels=labels, colors=colors, radii=radii, show_labels=True)
+        return nodes, rr.GraphEdges(list(self.edges) or [], graph_type="directed")
+
+    def _goal(self, s: State) -> bool:
+        return any(g.matches(s) for g in self.goals)
+
+
+def _state_id(s: State) -> str:
+    return "s:" + ",".join(s)
+
+
+def _action_id(s: State, action: int) -> str:
+    return f"a:{','.join(s)}|{action}"

@@ -1,0 +1,72 @@
+"""Learning in the recording: the curve of Fig. 5 (reward per state transition, one point per
+episode), Q-values of the states the top program visited, and the procedural tree as text."""
+
+from __future__ import annotations
+
+from typing import Callable, Iterable
+
+import rerun as rr
+
+from cbl.record import paths as P
+from cbl.record.graph import state_label
+from cbl.runtime.results import EpisodeResult, State
+
+QValues = Callable[[State], Iterable[tuple[str, float]]]
+TreeText = Callable[[], "str | None"]
+
+CURVE = f"{P.LEARNING}/reward_per_transition"
+EPISODE_REWARD = f"{P.LEARNING}/episode_reward"
+GOAL = f"{P.LEARNING}/goal"
+TRANSITIONS = f"{P.LEARNING}/transitions"
+Q = f"{P.LEARNING}/q"
+TREE = f"{P.PROCEDURAL}/tree"
+_STYLE = {
+    CURVE: rr.SeriesLines(names=["reward per transition"], widths=[2.0]),
+    EPISODE_REWARD: rr.SeriesPoints(names=["episode reward"]),
+    GOAL: rr.SeriesPoints(names=["goal reached"]),
+    TRANSITIONS: rr.SeriesPoints(names=["transitions"]),
+}
+
+
+def reward_per_transition(ep: EpisodeResult) -> float:
+    """The episode's reward over its top-level transitions (0 for an empty episode)."""
+    n = len(ep.top_transitions)
+    return ep.reward / n if n else 0.0
+
+
+def q_text(state: State, values: Iterable[tuple[str, float]]) -> str:
+    return f"Q{state_label(state)}: " + ", ".join(f"{a} = {v:.3f}" for a, v in values)
+
+
+class Learning:
+    def __init__(self, q_values: QValues | None = None, tree_text: TreeText | None = None):
+        self.q_values = q_values
+        self.tree_text = tree_text
+        self._tree: str | None = None
+        self._styled = False
+
+    def episode(self, rec: rr.RecordingStream, ep: EpisodeResult,
+                states: Iterable[State]) -> None:
+        """One episode ended: log its point of each curve (the caller has stamped the time)."""
+        if not self._styled:
+            for path, style in _STYLE.items():
+                rec.log(path, style, static=True)
+            self._styled = True
+        rec.log(CURVE, rr.Scalars(reward_per_transition(ep)))
+        rec.log(EPISODE_REWARD, rr.Scalars(ep.reward))
+        rec.log(GOAL, rr.Scalars(1.0 if ep.goal else 0.0))
+        rec.log(TRANSITIONS, rr.Scalars(float(len(ep.top_transitions))))
+        if self.q_values is not None:
+            for s in states:
+                for action, value in self.q_values(s):
+                    rec.log(P.path(Q, state_label(s), action), rr.Scalars(float(value)))
+        self.tree(rec)
+
+    def tree(self, rec: rr.RecordingStream) -> None:
+        """Log the procedural tree when its text changed."""
+        if self.tree_text is None:
+            return
+        text = self.tree_text()
+        if text and text != self._tree:
+            rec.log(TREE, rr.TextDocument(text))
+            self._tree = text

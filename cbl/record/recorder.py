@@ -1,0 +1,209 @@
+"""The Rerun recorder: an observer of the interpreter that writes what a run did.
+
+It watches through the interpreter's hooks and reads the plant; it never takes part in the
+control math. Per-tick numbers (phi, dphi/dt, predicates, body poses, contacts) go into numpy
+buffers and leave with ``send_columns`` once enough rows have gathered at an action's end, and
+always at an episode's end and on :meth:`Recorder.close`; events (actions, transitions, the
+policy graph, the learning curve) are logged as they happen, a few per action.
+
+Entities: ``/world`` (scene), ``/controllers/<key>/{phi,dphi,predicate,symbol}``,
+``/policy/<program>`` (graph), ``/log/...`` (text), ``/learning/...`` (curves, Q-values),
+``/procedural/tree``, ``/program``. Timelines: ``sim_time``, ``tick`` (both continuous across
+episodes) and ``episode``.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Mapping
+
+import rerun as rr
+
+from cbl.errors import CblUsageError, did_you_mean
+from cbl.lang.checked import CheckedProgram
+from cbl.record import paths as P
+from cbl.record.blueprint import make_blueprint, possible_keys
+from cbl.record.clock import Clock
+from cbl.record.graph import PolicyGraph, state_label
+from cbl.record.learning import Learning, QValues, TreeText, q_text, reward_per_transition
+from cbl.record.program_doc import document
+from cbl.record.scene import PlantScene
+from cbl.record.signals import ControllerSignals
+from cbl.record.target import kind_of, open_stream
+from cbl.runtime.observer import Observer, TickView
+from cbl.runtime.results import Binding, EpisodeResult, ProgramResult, State, Transition
+
+FLUSH_ROWS = 256  # buffered ticks that make an action's end flush (an episode's end always does)
+_LEVEL = {"goal": rr.TextLogLevel.INFO, "plant": rr.TextLogLevel.ERROR}
+
+
+class Recorder(Observer):
+    """Records a run to ``rec_target``: ``FILE.rrd``, a viewer URL (``rerun+http://...``) or
+    ``"spawn"``. ``every``: record every N-th tick (``tick_every``). ``q_values(state)`` gives
+    ``(action, value)`` pairs for states of the top ``program``; ``tree_text()`` the procedural
+    tree; both are read at each episode's end. Use as a context manager or call :meth:`close`."""
+
+    def __init__(
+        self,
+        rec_target: str | os.PathLike[str],
+        *,
+        checked: CheckedProgram,
+        program: str,
+        plant: Any = None,
+        every: int = 1,
+        app_id: str = "cbl",
+        recording_id: str | None = None,
+        q_values: QValues | None = None,
+        tree_text: TreeText | None = None,
+        camera_every: int = 0,
+        flush_rows: int = FLUSH_ROWS,
+    ):
+        if program not in checked.programs:
+            raise CblUsageError(f"cannot record unknown program '{program}'"
+                                + did_you_mean(program, list(checked.programs)))
+        if not isinstance(every, int) or isinstance(every, bool) or every < 1:
+            raise CblUsageError(f"record every N ticks needs N >= 1, not {every!r}")
+        self.tick_every = every
+        self.checked, self.program, self.plant = checked, program, plant
+        self.target = os.fspath(rec_target)
+        self.kind = kind_of(rec_target)
+        self.flush_rows = flush_rows
+        self.scene = PlantScene(plant, camera_every)
+        blueprint = make_blueprint(possible_keys(checked), self.scene.camera_names)
+        self.rec = open_stream(rec_target, blueprint, app_id=app_id, recording_id=recording_id)
+        self.clock = Clock(_dt(plant))
+        self.signals = ControllerSignals()
+        self.graphs: dict[str, PolicyGraph] = {}
+        self.learning = Learning(q_values, tree_text)
+        self.closed = False
+        self._drawn = False
+        self._log_static()
+
+    # --- hooks -----------------------------------------------------------------------------
+
+    def on_episode_start(self, episode: int, scene: str | None, seed: int) -> None:
+        self.clock.start_episode(episode)
+        self._sync()
+        self.clock.stamp(self.rec)
+        self.scene.draw(self.rec)
+        self._drawn = True
+        self._text(f"{P.LOG}/episode", f"episode {episode} begins: scene {scene or '-'}, seed {seed}")
+
+    def on_program_start(self, program: str, depth: int, state: State) -> None:
+        self._sync()
+        self.clock.stamp(self.rec)
+        if not self._drawn:  # a run without episodes (the REPL)
+            self.scene.draw(self.rec)
+            self._drawn = True
+        graph = self._graph(program)
+        if graph.visit(state):
+            self._log_graph(program)
+        self._text(P.path(P.LOG, program), f"{'  ' * depth}{program} starts in {state_label(state)}")
+
+    def on_action_start(self, program: str, depth: int, state: State, action: str,
+                        binding: Binding) -> None:
+        self._sync()
+        self.clock.stamp(self.rec)
+        bound = f"  [{', '.join(f'{s} -> {e}' for s, e in binding)}]" if binding else ""
+        self._text(P.path(P.LOG, program), f"{'  ' * depth}{state_label(state)}: {action}{bound}")
+        if depth == 0 and self.learning.q_values is not None:
+            self._text(f"{P.LOG}/q", q_text(state, self.learning.q_values(state)))
+
+    def on_tick(self, view: TickView) -> None:
+        clock = self.clock
+        clock.at(view.tick, view.time)
+        tick, time = clock.global_tick(), clock.global_time()
+        self.signals.add(tick, time, view.primitives, self.rec)
+        self.scene.sample(tick, time, self.rec)
+        if self.scene.images_due():
+            clock.stamp(self.rec)
+            self.scene.images(self.rec)
+
+    def on_transition(self, t: Transition) -> None:
+        self.clock.at_time(t.time)
+        if self.signals.pending + self.scene.pending >= self.flush_rows:
+            self.flush()
+        self.clock.stamp(self.rec)
+        self._graph(t.program).transition(t)
+        self._log_graph(t.program)
+        reward = f" reward {t.reward:g}" if t.reward else ""
+        self._text(P.path(P.LOG, t.program),
+                   f"{'  ' * t.depth}{state_label(t.state)} --{t.action_text}--> "
+                   f"{state_label(t.next_state)}{reward}  ({t.reason}, {t.ticks} ticks)")
+
+    def on_program_end(self, result: ProgramResult, depth: int) -> None:
+        self._sync()
+        self.clock.stamp(self.rec)
+        self._text(P.path(P.LOG, result.program),
+                   f"{'  ' * depth}{result.program} ends: {result.outcome}, predicate "
+                   f"{result.predicate}, {len(result.transitions)} transitions, {result.ticks} ticks",
+                   _LEVEL.get(result.outcome, rr.TextLogLevel.WARN))
+
+    def on_episode_end(self, result: EpisodeResult, context: Mapping[str, object]) -> None:
+        last = result.result.transitions[-1].time if result.result.transitions else 0.0
+        time = float(self.plant.time) if self.plant is not None else last
+        self.clock.end_episode(result.result.ticks, time)
+        self.flush()
+        self.clock.stamp(self.rec)
+        graph = self.graphs.get(self.program)
+        self.learning.episode(self.rec, result, list(graph.states) if graph else [])
+        msg = (f"episode {result.episode} ends: {result.result.outcome}, reward {result.reward:g} "
+               f"over {len(result.top_transitions)} transitions "
+               f"({reward_per_transition(result):.3f} per transition)")
+        if result.message:
+            msg += f"; {result.message}"
+        self._text(f"{P.LOG}/episode", msg, _LEVEL.get(result.result.outcome, rr.TextLogLevel.WARN))
+
+    # --- output ----------------------------------------------------------------------------
+
+    def flush(self) -> None:
+        """Send the buffered per-tick rows now."""
+        self.signals.flush(self.rec)
+        self.scene.flush(self.rec)
+
+    def close(self) -> None:
+        """Flush and disconnect; the file is complete afterwards. Safe to call twice."""
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            self.flush()
+            self.rec.flush()
+        except RuntimeError as e:  # a viewer that went away: rerun reports it on flush
+            raise CblUsageError(f"recording to '{self.target}' failed: {str(e).splitlines()[0]}") from None
+        finally:
+            self.rec.disconnect()
+
+    def __enter__(self) -> "Recorder":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # --- internals -------------------------------------------------------------------------
+
+    def _sync(self) -> None:
+        if self.plant is not None:
+            self.clock.at_time(float(self.plant.time))
+
+    def _graph(self, program: str) -> PolicyGraph:
+        g = self.graphs.get(program)
+        if g is None:
+            p = self.checked.programs.get(program)
+            g = self.graphs[program] = PolicyGraph(p.goals if p else ())
+        return g
+
+    def _log_graph(self, program: str) -> None:
+        self.rec.log(P.path(P.POLICY, program), *self._graph(program).archetypes())
+
+    def _text(self, path: str, text: str, level: str = rr.TextLogLevel.INFO) -> None:
+        self.rec.log(path, rr.TextLog(text, level=level))
+
+    def _log_static(self) -> None:
+        self.rec.log(P.WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        self.rec.log(P.PROGRAM, rr.TextDocument(document(self.checked, self.program)), static=True)
+
+
+def _dt(plant: Any) -> float | None:
+    dt = getattr(plant, "control_dt", None)
+    return float(dt) if isinstance(dt, (int, float)) and dt > 0 else None
