@@ -1,0 +1,229 @@
+"""The procedural policy psi(a, f) = argmax_omega Pr(p = 1 | c_omega, a, f) (paper Eq. 10).
+
+For each abstract controller action (keyed by a stable string, e.g. ``ControllerAction.text``),
+over its compatible bindings omega (:mod:`cbl.learn.bindings`) and the context columns f
+(:mod:`cbl.learn.features`):
+
+- a decision tree (scikit-learn, ``criterion="entropy"`` as the paper's C4.5) is fitted to the
+  successful outcomes, context -> the binding that made the declared transition. Its cells are
+  the paper's Fig. 8 (``volume > 0.004: arm_both``);
+- within the cell of context f, every recorded outcome of omega (successes and failures) is
+  counted, and Pr(success | omega, f) is Laplace's (s + 1) / (s + f + 2), 1/2 untried
+  (:mod:`cbl.learn.success`).
+
+``rank`` orders the bindings by that estimate, ties in a seeded random order: before any data
+the order is random; after a failure the bindings not yet tried there come next. That is the
+paper's "cycle-through": the interpreter tries the next binding in rank order when one does not
+make the declared transition, and records every outcome.
+
+``record`` counts an outcome at once (one walk down the tree); the tree itself refits only on
+``fit()`` (call it once per episode), and only when new successes arrived. sklearn is imported
+only there: a policy loaded from JSON ranks and describes itself with :mod:`cbl.learn.tree_json`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Collection, Mapping
+
+import numpy as np
+
+from cbl.errors import CblDataError, CblRuntimeError, CblTypeError, did_you_mean
+from cbl.learn.bindings import ActionChoices, ActionLike, Binding
+from cbl.learn.features import Context, FeatureEncoder
+from cbl.learn.success import laplace
+from cbl.learn.tree_json import CompiledTree, compile_tree, export_tree
+from cbl.learn.tree_view import ViewLeaf, policy_view, render
+from cbl.robot import Robot
+
+# the tree parameters a program may set: name -> (type, lowest value)
+TREE_PARAMS: dict[str, tuple[type, float]] = {
+    "max_depth": (int, 1),
+    "min_samples_leaf": (int, 1),
+    "min_samples_split": (int, 2),
+    "max_leaf_nodes": (int, 2),
+    "min_impurity_decrease": (float, 0.0),
+}
+
+
+@dataclass
+class ActionModel:
+    """The outcomes, the tree and the per-cell outcome counts of one action."""
+
+    choices: ActionChoices
+    x: list[np.ndarray] = field(default_factory=list)
+    binding: list[int] = field(default_factory=list)
+    success: list[bool] = field(default_factory=list)
+    tree: dict[str, Any] | None = None  # JSON, as saved
+    fitted: int = 0  # how many successes (the first ones recorded) the tree was fitted on
+    compiled: CompiledTree | None = field(default=None, init=False)
+    counts: np.ndarray = field(default_factory=lambda: np.zeros(0), init=False)
+
+    def __post_init__(self) -> None:
+        self.set_tree(self.tree, self.fitted)
+
+    def set_tree(self, tree: dict[str, Any] | None, fitted: int) -> None:
+        """Install a tree and count every outcome in its cells: counts[leaf, binding] =
+        (successes, failures)."""
+        self.tree, self.fitted = tree, fitted
+        self.compiled = None if tree is None else compile_tree(tree)
+        nodes = 1 if self.compiled is None else len(self.compiled.left)
+        self.counts = np.zeros((nodes, len(self.choices), 2))
+        if self.x:
+            leaves = self.leaves(np.array(self.x))
+            ok = np.array(self.success, dtype=bool)
+            np.add.at(self.counts, (leaves, np.array(self.binding), (~ok).astype(int)), 1.0)
+
+    def leaves(self, X: np.ndarray) -> np.ndarray:
+        if self.compiled is None:
+            return np.zeros(len(X), dtype=np.intp)
+        return self.compiled.leaves(X)
+
+    @property
+    def pending(self) -> int:
+        return sum(self.success) - self.fitted
+
+
+class ProceduralPolicy:
+    """psi(a, f) for every registered action, learned from recorded outcomes."""
+
+    def __init__(self, features: tuple[str, ...], robot: Robot, rng: np.random.Generator,
+                 **tree_params: Any):
+        if not features:
+            raise CblTypeError("a procedural tree needs at least one context feature")
+        self.encoder = FeatureEncoder.for_robot(robot, tuple(features))
+        self.robot = robot
+        self.rng = rng
+        self.params = check_tree_params(tree_params)
+        self.seed = int(rng.integers(2**31 - 1))  # the trees' random_state: refits repeat
+        self.models: dict[str, ActionModel] = {}
+
+    @property
+    def features(self) -> tuple[str, ...]:
+        return self.encoder.names
+
+    def choices(self, action_key: str, action: ActionLike) -> list[Binding]:
+        """Register ``action`` under ``action_key``; its compatible bindings, in a fixed order."""
+        c = ActionChoices.of(action, self.robot)
+        m = self.models.get(action_key)
+        if m is None:
+            self.models[action_key] = ActionModel(c)
+        elif m.choices != c:
+            raise CblDataError(f"the policy's bindings for '{action_key}' are not this action's "
+                               "(was it learned for another program?)")
+        return c.bindings()
+
+    def rank(self, action_key: str, context: Context,
+             only: Collection[str] | None = None) -> list[Binding]:
+        """The compatible bindings allowed by ``only``, best first."""
+        return [b for b, _ in self.scores(action_key, context, only)]
+
+    def scores(self, action_key: str, context: Context,
+               only: Collection[str] | None = None) -> list[tuple[Binding, float]]:
+        """``rank`` with each binding's estimated Pr(success)."""
+        m = self._model(action_key)
+        leaf = int(m.leaves(self.encoder.encode(context)[None, :])[0])
+        allowed = [i for i in range(len(m.choices)) if m.choices.allowed(i, only)]
+        p = laplace(m.counts[leaf, allowed, 0], m.counts[leaf, allowed, 1])
+        tie = self.rng.permutation(len(allowed))
+        order = sorted(range(len(allowed)), key=lambda k: (-p[k], tie[k]))
+        return [(m.choices.binding(allowed[k]), float(p[k])) for k in order]
+
+    def psi(self, action_key: str, context: Context,
+            only: Collection[str] | None = None) -> Binding | None:
+        """The first choice of ``rank``, or None when ``only`` leaves none."""
+        r = self.rank(action_key, context, only)
+        return r[0] if r else None
+
+    def record(self, action_key: str, context: Context, binding: Mapping[str, str],
+               success: bool) -> None:
+        """One outcome: whether ``binding`` made the declared transition in ``context``."""
+        m = self._model(action_key)
+        i = m.choices.index(binding)
+        x = self.encoder.encode(context)
+        m.x.append(x)
+        m.binding.append(i)
+        m.success.append(bool(success))
+        m.counts[int(m.leaves(x[None, :])[0]), i, 0 if success else 1] += 1.0
+
+    @property
+    def pending(self) -> int:
+        """Successes no tree has been fitted on yet."""
+        return sum(m.pending for m in self.models.values())
+
+    def fit(self) -> None:
+        """Refit the tree of every action with new successes."""
+        for m in self.models.values():
+            if m.pending:
+                m.set_tree(self._fit_tree(m), sum(m.success))
+
+    def _fit_tree(self, m: ActionModel) -> dict[str, Any]:
+        from sklearn.tree import DecisionTreeClassifier  # only here: checking never pays for it
+
+        rows = [k for k, ok in enumerate(m.success) if ok]
+        clf = DecisionTreeClassifier(criterion="entropy", random_state=self.seed, **self.params)
+        clf.fit(np.array([m.x[k] for k in rows]), np.array([m.binding[k] for k in rows]))
+        return export_tree(clf, self.encoder.columns)
+
+    def describe(self, action_key: str) -> str:
+        """psi for this action as an indented tree (cells as of the last ``fit``)."""
+        m = self._model(action_key)
+        head = (f"{action_key}: {len(m.binding)} outcome(s), {sum(m.success)} success(es); "
+                f"context {', '.join(self.encoder.columns)}")
+        labels = m.choices.labels
+        if m.compiled is None:
+            return "\n".join([head, "  no tree fitted yet; in every context: " +
+                              _leaf_summary(m, 0, labels)])
+        return "\n".join([head, *render(policy_view(m.compiled, lambda leaf: _label(m, leaf)),
+                                        self.encoder, labels, "  ")])
+
+    def to_json(self) -> dict[str, Any]:
+        """Every outcome and every fitted tree as plain JSON data."""
+        from cbl.learn.procedural_json import policy_to_json
+
+        return policy_to_json(self)
+
+    @classmethod
+    def from_json(cls, d: Any, robot: Robot, rng: np.random.Generator,
+                  where: str = "procedural") -> ProceduralPolicy:
+        """A policy saved by :meth:`to_json`; CblDataError naming the bad key otherwise."""
+        from cbl.learn.procedural_json import policy_from_json
+
+        return policy_from_json(cls, d, robot, rng, where)
+
+    def _model(self, action_key: str) -> ActionModel:
+        m = self.models.get(action_key)
+        if m is None:
+            raise CblRuntimeError(f"no procedural choices registered for '{action_key}' "
+                                  f"(call choices() first){did_you_mean(action_key, list(self.models))}")
+        return m
+
+
+def _label(m: ActionModel, leaf: int) -> ViewLeaf:
+    p = laplace(m.counts[leaf, :, 0], m.counts[leaf, :, 1])
+    best = tuple(int(i) for i in np.flatnonzero(p == p.max()))
+    return ViewLeaf(best, float(p.max()), float(p.max()), int(m.counts[leaf].sum()))
+
+
+def _leaf_summary(m: ActionModel, leaf: int, labels: tuple[str, ...]) -> str:
+    c = m.counts[leaf]
+    tried = [f"{labels[i]}: {int(c[i, 0])} ok, {int(c[i, 1])} failed" for i in range(len(labels)) if c[i].any()]
+    rest = len(labels) - len(tried)
+    return "; ".join(tried + [f"{rest} binding(s) untried, in a seeded random order"] * bool(rest))
+
+
+def check_tree_params(params: Mapping[str, Any]) -> dict[str, Any]:
+    """Validate ``procedural tree(...)`` parameters; ``features`` is not one of them."""
+    out = {}
+    for k, v in params.items():
+        if k not in TREE_PARAMS:
+            raise CblTypeError(f"unknown decision-tree parameter '{k}'{did_you_mean(k, list(TREE_PARAMS))}")
+        kind, low = TREE_PARAMS[k]
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and v >= low
+        if kind is int:
+            ok = ok and float(v).is_integer()
+        if not ok:
+            raise CblTypeError(f"decision-tree parameter {k} = {v!r} must be "
+                               f"{'an integer' if kind is int else 'a number'} >= {low:g}")
+        out[k] = int(v) if kind is int else float(v)
+    return out
