@@ -64,3 +64,26 @@ program outer {
     goal (_, 1)
     limit 4
 }
+
+program learn_reach_touch {
+    actions {
+        saccade_track
+        reach(x, arm)
+        touch(f, hand)
+        touch(f, hand) <| reach(x, arm)
+        reach(x, arm) <| touch(f, hand)
+    }
+    state (saccade_track, reach, touch)
+    reward 1 at (_, _, 1)
+    goal (_, _, 1)
+    learn qlearning(alpha = 0.1, gamma = 0.8, epsilon = 0.2)
+    procedural tree(features = [position, velocity, volume])
+    limit 12
+}
+
+experiment planar_staged {
+    program learn_reach_touch
+    trials 2
+    stage 6 episodes { scenes front, hidden }
+    stage 4 episodes { scenes front, moving }
+}

@@ -1,0 +1,314 @@
+"""One learning trial: a program learned over an experiment's stages, saved after every episode.
+
+A trial is independent and reproducible: every episode's random streams (scene choice, plant,
+exploration, sampled references, tie-breaks) are seeded from (seed, trial, episode), so a run
+resumed from its last saved episode continues exactly as an uninterrupted one would. After the
+last episode the greedy policy (no exploration, no learning) runs once per scene of the last
+stage; those runs measure the optimum that normalises the learning curve and the transitions
+that draw the policy graph.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from cbl.control.sampled import SampleMemory
+from cbl.errors import CblDataError
+from cbl.lang.checked import CheckedProgram, ExperimentDef, ProgramDef, StageDef
+from cbl.learn import jsoncheck as jc
+from cbl.learn.binder import ProceduralBinder
+from cbl.learn.declarative import QPolicy, new_table
+from cbl.learn.procedural import ProceduralPolicy
+from cbl.learn.qlearning import QTable
+from cbl.learn.store import _write_atomic, make_policy, validate_policy
+from cbl.runtime.binding import CyclingBinder
+from cbl.runtime.interpreter import Interpreter
+from cbl.runtime.observer import Observer
+from cbl.runtime.params import RunParams
+from cbl.runtime.plant import Plant
+from cbl.runtime.results import EpisodeResult
+
+TRIAL_FORMAT = "cbl-trial"
+TRIAL_VERSION = 1
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What a trial runs: the program, its stages, the seed; plain values (picklable for
+    worker processes)."""
+
+    program: str
+    stages: tuple[StageDef, ...]
+    seed: int = 0
+    trial: int = 0
+    condition: str = ""
+    file_hash: str = ""
+    explore_after: int | None = None  # episodes after which exploration turns off (Fig. 6)
+
+    @property
+    def episodes(self) -> int:
+        return sum(s.episodes for s in self.stages)
+
+    def stage_of(self, episode: int) -> tuple[int, StageDef]:
+        n = 0
+        for i, s in enumerate(self.stages):
+            n += s.episodes
+            if episode < n:
+                return i, s
+        raise IndexError(episode)
+
+
+def plan_of(experiment: ExperimentDef, *, seed: int, trial: int, file_hash: str = "",
+            episodes: int | None = None) -> Plan:
+    """The plan of one trial of ``experiment``; ``episodes`` caps the total (stages cut)."""
+    stages = experiment.stages
+    if episodes is not None:
+        stages = _cap(stages, episodes)
+    return Plan(experiment.program, stages, seed, trial, experiment.name, file_hash)
+
+
+def _cap(stages: tuple[StageDef, ...], total: int) -> tuple[StageDef, ...]:
+    out, left = [], total
+    for s in stages:
+        if left <= 0:
+            break
+        n = min(s.episodes, left)
+        out.append(StageDef(n, s.scenes, s.only, s.span))
+        left -= n
+    return tuple(out)
+
+
+@dataclass
+class EpisodeRecord:
+    episode: int
+    stage: int
+    scene: str
+    seed: int
+    goal: bool
+    reward: float
+    transitions: int
+    ticks: int
+    time: float
+    message: str = ""
+
+    @property
+    def reward_per_transition(self) -> float:
+        return self.reward / self.transitions if self.transitions else 0.0
+
+
+@dataclass
+class Learner:
+    """The learned parts of one program: Q-table, procedural model, saccade memory."""
+
+    program: ProgramDef
+    table: QTable | None
+    procedural: ProceduralPolicy | None
+    memory: dict[str, SampleMemory] = field(default_factory=dict)
+
+    def to_policy(self, plan: Plan, episodes: int, **meta: Any) -> dict[str, Any]:
+        return make_policy(
+            program=self.program.name, file_hash=plan.file_hash, seed=plan.seed, episodes=episodes,
+            qtable=self.table.to_json() if self.table else None,
+            procedural=self.procedural.to_json() if self.procedural else None,
+            references={e: m.to_json() for e, m in self.memory.items()},
+            trial=plan.trial, condition=plan.condition, **meta)
+
+
+def new_learner(checked: CheckedProgram, program: str, rng: np.random.Generator) -> Learner:
+    prog = checked.programs[program]
+    table = new_table(prog, rng) if prog.learn else None
+    proc = None
+    if prog.procedural is not None and checked.robot is not None:
+        proc = ProceduralPolicy(prog.procedural.features, checked.robot, rng,
+                                **dict(prog.procedural.params))
+    return Learner(prog, table, proc)
+
+
+def learner_from_policy(checked: CheckedProgram, policy: Mapping[str, Any],
+                        rng: np.random.Generator) -> Learner:
+    """Rebuild a learner from a saved policy document (validated)."""
+    policy = validate_policy(policy)
+    name = policy["meta"]["program"]
+    if name not in checked.programs:
+        raise CblDataError(f"the policy is for program '{name}', which this file does not declare")
+    prog = checked.programs[name]
+    table = None
+    if policy.get("qtable") is not None:
+        start = None
+        if prog.policy:
+            from cbl.runtime.policy import first_match
+
+            start = lambda s: first_match(prog, s)  # noqa: E731
+        table = QTable.from_json(policy["qtable"], rng, start=start)
+        if table.n_actions != len(prog.actions):
+            raise CblDataError(f"the policy's Q-table has {table.n_actions} actions; "
+                               f"program '{name}' has {len(prog.actions)}")
+    proc = None
+    if policy.get("procedural") is not None and checked.robot is not None:
+        proc = ProceduralPolicy.from_json(policy["procedural"], checked.robot, rng)
+    memory = {e: SampleMemory.from_json(m) for e, m in (policy.get("references") or {}).items()}
+    return Learner(prog, table, proc, memory)
+
+
+def interpreter_for(checked: CheckedProgram, plant: Plant, learner: Learner, *,
+                    params: RunParams | None = None, observers: tuple[Observer, ...] = (),
+                    explore: bool = True, learning: bool = True) -> Interpreter:
+    policies = {}
+    if learner.table is not None:
+        policies[learner.program.name] = QPolicy(learner.table, explore=explore, learning=learning)
+    binder = (ProceduralBinder(learner.procedural, learning=learning) if learner.procedural
+              else CyclingBinder(checked.robot))
+    return Interpreter(checked, plant, params=params, policies=policies, binder=binder,
+                       memory=learner.memory, observers=observers)
+
+
+def episode_seed(plan: Plan, episode: int, stream: int = 0) -> np.random.Generator:
+    return np.random.default_rng([plan.seed, plan.trial, episode, stream])
+
+
+def choose_scene(plan: Plan, stage: StageDef, episode: int, scenes_all: tuple[str, ...]) -> str:
+    scenes = stage.scenes or scenes_all
+    return scenes[int(episode_seed(plan, episode, 0).integers(len(scenes)))]
+
+
+def reseed(interp: Interpreter, learner: Learner, plan: Plan, episode: int) -> None:
+    """Every random stream of this episode from (seed, trial, episode)."""
+    interp.rng.bit_generator.state = episode_seed(plan, episode, 2).bit_generator.state
+    if learner.table is not None:
+        learner.table.rng.bit_generator.state = episode_seed(plan, episode, 3).bit_generator.state
+    if learner.procedural is not None:
+        learner.procedural.rng.bit_generator.state = episode_seed(plan, episode, 4).bit_generator.state
+
+
+def run_trial(
+    checked: CheckedProgram,
+    plan: Plan,
+    plant: Plant,
+    *,
+    checkpoint: Path | None = None,
+    resume: bool = False,
+    params: RunParams | None = None,
+    observers: tuple[Observer, ...] = (),
+    on_episode: Callable[[EpisodeRecord], None] | None = None,
+) -> dict[str, Any]:
+    """Run (or resume) one trial; returns the trial document that is also saved to
+    ``checkpoint`` after every episode."""
+    rng = np.random.default_rng([plan.seed, plan.trial])
+    learner = new_learner(checked, plan.program, rng)
+    records: list[EpisodeRecord] = []
+    if resume and checkpoint is not None and checkpoint.exists():
+        doc = load_trial(checkpoint)
+        if doc["plan"] != plan_json(plan):
+            raise CblDataError(f"{checkpoint}: saved for another plan (experiment, seed or "
+                               "episodes differ); remove it or drop --resume")
+        records = [EpisodeRecord(**r) for r in doc["records"]]
+        learner = learner_from_policy(checked, doc["policy"], rng)
+        if doc.get("done"):
+            return doc
+    interp = interpreter_for(checked, plant, learner, params=params, observers=observers)
+    scenes_all = tuple(checked.robot.scenes) if checked.robot else ()
+    qpolicy = interp.policies.get(plan.program)
+    for episode in range(len(records), plan.episodes):
+        stage_index, stage = plan.stage_of(episode)
+        if isinstance(qpolicy, QPolicy) and plan.explore_after is not None:
+            qpolicy.explore = episode < plan.explore_after
+        scene = choose_scene(plan, stage, episode, scenes_all)
+        seed = int(episode_seed(plan, episode, 1).integers(2**31 - 1))
+        reseed(interp, learner, plan, episode)
+        ep = interp.run_episode(plan.program, episode=episode, scene=scene, seed=seed,
+                                only=stage.only or None)
+        if learner.procedural is not None:
+            learner.procedural.fit()
+        rec = record_of(ep, stage_index)
+        records.append(rec)
+        if checkpoint is not None:
+            save_trial(checkpoint, trial_doc(plan, learner, records, done=False))
+        if on_episode is not None:
+            on_episode(rec)
+    greedy = greedy_runs(checked, plan, plant, learner, params=params)
+    doc = trial_doc(plan, learner, records, done=True, greedy=greedy)
+    if checkpoint is not None:
+        save_trial(checkpoint, doc)
+    return doc
+
+
+def record_of(ep: EpisodeResult, stage: int) -> EpisodeRecord:
+    top = ep.top_transitions
+    return EpisodeRecord(ep.episode, stage, ep.scene or "", ep.seed, ep.goal, float(ep.reward),
+                         len(top), ep.result.ticks, float(top[-1].time) if top else 0.0, ep.message)
+
+
+def greedy_runs(checked: CheckedProgram, plan: Plan, plant: Plant, learner: Learner, *,
+                params: RunParams | None = None) -> list[dict[str, Any]]:
+    """The learned policy without exploration or learning, once per scene of the last stage."""
+    if not plan.stages:
+        return []
+    interp = interpreter_for(checked, plant, learner, params=params, explore=False, learning=False)
+    scenes = plan.stages[-1].scenes or (tuple(checked.robot.scenes) if checked.robot else ())
+    out = []
+    for k, scene in enumerate(scenes):
+        episode = plan.episodes + k
+        reseed(interp, learner, plan, episode)
+        ep = interp.run_episode(plan.program, episode=episode, scene=scene,
+                                seed=int(episode_seed(plan, episode, 1).integers(2**31 - 1)),
+                                only=plan.stages[-1].only or None)
+        top = ep.top_transitions
+        out.append({
+            "scene": scene, "goal": ep.goal, "reward": float(ep.reward), "transitions": len(top),
+            "path": [{"state": list(t.state), "action": t.action_text,
+                      "binding": [list(p) for p in t.binding], "next": list(t.next_state)}
+                     for t in top],
+        })
+    return out
+
+
+# --- the trial document -------------------------------------------------------------------
+
+
+def plan_json(plan: Plan) -> dict[str, Any]:
+    return {
+        "program": plan.program, "seed": plan.seed, "trial": plan.trial,
+        "condition": plan.condition, "file_hash": plan.file_hash,
+        "explore_after": plan.explore_after,
+        "stages": [{"episodes": s.episodes, "scenes": list(s.scenes), "only": list(s.only)}
+                   for s in plan.stages],
+    }
+
+
+def trial_doc(plan: Plan, learner: Learner, records: list[EpisodeRecord], *, done: bool,
+              greedy: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+    return {
+        "format": TRIAL_FORMAT, "version": TRIAL_VERSION, "plan": plan_json(plan), "done": done,
+        "records": [r.__dict__ for r in records],
+        "greedy": greedy or [],
+        "policy": learner.to_policy(plan, len(records)),
+    }
+
+
+def save_trial(path: Path, doc: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _write_atomic(path, json.dumps(doc, allow_nan=False).encode("utf-8"))
+
+
+def load_trial(path: Path) -> dict[str, Any]:
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise CblDataError(f"{path}: not a readable trial file: {e}") from None
+    where = str(path)
+    doc = jc.obj(doc, where)
+    if doc.get("format") != TRIAL_FORMAT or doc.get("version") != TRIAL_VERSION:
+        raise CblDataError(f"{path}: not a CBL trial file (format {TRIAL_FORMAT} v{TRIAL_VERSION})")
+    for k in ("plan", "records", "policy", "done"):
+        jc.key(doc, k, where)
+    fields = set(EpisodeRecord.__dataclass_fields__)
+    for i, r in enumerate(doc["records"]):
+        if not isinstance(r, dict) or set(r) != fields:
+            raise CblDataError(f"{path}: records[{i}] is not an episode record")
+    validate_policy(doc["policy"], f"{where}.policy")
+    return doc
