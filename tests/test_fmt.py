@@ -1,0 +1,149 @@
+"""cbl.lang.fmt: canonical form, parse(fmt(ast)) == ast, idempotent, comments kept."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from cbl.lang import ast
+from cbl.lang.fmt import format_module
+from cbl.lang.grammar import KEYWORDS
+from cbl.lang.parse import parse
+
+# --- generated ASTs ----------------------------------------------------------------------
+
+ident = st.from_regex(r"[A-Za-z_][A-Za-z0-9_]{0,6}", fullmatch=True).filter(
+    lambda s: s not in KEYWORDS)
+names = ident.map(ast.Name)
+floats = st.floats(allow_nan=False, allow_infinity=False)
+numbers = floats.map(ast.Number)
+text = st.text(st.characters(blacklist_categories=("Cs",)), max_size=12)
+values = st.one_of(
+    numbers,
+    st.lists(floats, min_size=1, max_size=4).map(lambda xs: ast.Vector(tuple(xs))),
+    text.map(ast.String),
+    names,
+    st.lists(names, max_size=4).map(lambda xs: ast.NameList(tuple(xs))),
+)
+args = st.lists(st.builds(ast.Arg, names, values), max_size=3).map(tuple)
+symbols = st.one_of(st.sampled_from(["X", "-", "0", "1", "_"]), ident).map(ast.Symbol)
+patterns = st.lists(symbols, max_size=4).map(lambda xs: ast.Pattern(tuple(xs)))
+calls = st.builds(ast.Call, names, st.lists(names, max_size=3).map(tuple),
+                  st.none() | names)
+refs = names.map(ast.Ref)
+composes = st.lists(calls | refs, min_size=2, max_size=4).map(lambda xs: ast.Compose(tuple(xs)))
+actions = st.one_of(calls, refs, composes)
+models = st.builds(ast.ModelSpec, names, args)
+programs = st.builds(
+    ast.ProgramDecl, names,
+    actions=st.lists(actions, max_size=4).map(tuple),
+    state=st.lists(names, max_size=4).map(tuple),
+    policy=st.none() | st.lists(st.builds(ast.Rule, patterns, actions), max_size=3).map(tuple),
+    learn=st.none() | models,
+    rewards=st.lists(st.builds(ast.Reward, numbers, patterns), max_size=2).map(tuple),
+    goals=st.lists(patterns, max_size=2).map(tuple),
+    limit=st.none() | numbers,
+    procedural=st.none() | models,
+)
+stages = st.builds(ast.Stage, numbers, st.lists(names, max_size=3).map(tuple),
+                   st.lists(names, max_size=3).map(tuple))
+experiments = st.builds(ast.ExperimentDecl, names, st.none() | names, st.none() | numbers,
+                        st.lists(stages, max_size=3).map(tuple))
+decls = st.one_of(
+    st.builds(ast.RobotDecl, names),
+    st.builds(ast.ImportDecl, text.map(ast.String)),
+    st.builds(ast.PotentialDecl, names, names, names, names, args),
+    programs,
+    experiments,
+)
+modules = st.lists(decls, max_size=6).map(lambda ds: ast.Module(tuple(ds)))
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(modules)
+def test_parse_of_format_is_the_ast(module):
+    out = format_module(module)
+    assert parse(out) == module
+    assert format_module(parse(out)) == out
+
+
+@pytest.mark.slow
+@settings(max_examples=3000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(modules)
+def test_parse_of_format_is_the_ast_many(module):
+    assert parse(format_module(module)) == module
+
+
+# --- the canonical form ------------------------------------------------------------------
+
+MESSY = """\
+# header comment
+robot dexter   # the robot
+import "a.cbl"
+potential reach : x->theta=quadratic()
+potential saccade:theta -> theta = quadratic(reference=sampled)  # sampled
+
+
+program p{actions{reach (x_sat, arm_left)}
+  policy{   # rules
+    (X,X)=>reach
+      # own line inside
+    (_ ,-)  =>  reach
+    # before the brace
+  }
+  learn qlearning(alpha=0.5)   state (reach)
+}
+# at the end
+"""
+
+
+def test_canonical_layout():
+    # The spaced call in MESSY is an error; fix it to see the layout.
+    out = format_module(parse(MESSY.replace("reach (x_sat", "reach(x_sat")))
+    assert out == """\
+# header comment
+robot dexter  # the robot
+import "a.cbl"
+
+potential reach   : x -> theta     = quadratic()
+potential saccade : theta -> theta = quadratic(reference = sampled)  # sampled
+
+program p {
+    actions {
+        reach(x_sat, arm_left)
+    }
+    state (reach)
+    policy {  # rules
+        (X, X) => reach
+        # own line inside
+        (_, -) => reach
+        # before the brace
+    }
+    learn qlearning(alpha = 0.5)
+}
+# at the end
+"""
+
+
+def test_idempotent_with_comments(spec_text, programs_dir):
+    texts = [spec_text, MESSY.replace("reach (x_sat", "reach(x_sat")]
+    texts += [p.read_text() for p in sorted(programs_dir.glob("*.cbl"))]
+    for t in texts:
+        once = format_module(parse(t))
+        assert format_module(parse(once)) == once
+        assert parse(once) == parse(t)
+        assert [c.text for c in parse(once).comments] == [c.text for c in parse(t).comments]
+
+
+def test_numbers():
+    out = format_module(parse("program p { limit 20 reward 1 at () learn q(a = 2, b = 0.1, "
+                              "c = [1, 2.5]) procedural tree(max_depth = 3) }"))
+    assert "limit 20" in out and "reward 1 at ()" in out
+    assert "q(a = 2.0, b = 0.1, c = [1.0, 2.5])" in out and "tree(max_depth = 3)" in out
+
+
+def test_empty_blocks_and_module():
+    assert format_module(parse("")) == ""
+    out = format_module(parse("program p { policy { } }  experiment e { stage 2 episodes { } }"))
+    assert out == "program p {\n    policy {}\n}\n\nexperiment e {\n    stage 2 episodes {}\n}\n"
