@@ -1,0 +1,163 @@
+"""Policy files: one JSON document per learned program (never pickle).
+
+::
+
+    {"format": "cbl-policy", "version": 1,
+     "meta": {"program": NAME, "file_hash": "sha256:...", "seed": N, "episodes": N, ...},
+     "qtable": QTABLE or null,          # cbl.learn.qlearning.QTable.to_json()
+     "procedural": PROCEDURAL or null,  # cbl.learn.procedural.ProceduralPolicy.to_json()
+     "references": {...} or null}       # the saccade reference memory, the runtime's own data
+
+``save_policy`` validates what it writes and replaces the file atomically (a temporary file in
+the same folder, flushed and fsynced, then ``os.replace``): a crash mid-write leaves the old
+file. ``load_policy`` validates the whole document and raises :class:`CblDataError` with a
+one-line reason (``FILE: qtable.entries[2].values: must have 5 items, not 4``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from cbl.errors import CblDataError
+from cbl.learn import jsoncheck as jc
+from cbl.learn.procedural_json import validate_procedural
+from cbl.learn.qlearning import validate_qtable
+
+FORMAT = "cbl-policy"
+VERSION = 1
+META_KEYS = {"program": str, "file_hash": str, "seed": int, "episodes": int}
+
+
+def make_policy(*, program: str, file_hash: str, seed: int, episodes: int,
+                qtable: dict[str, Any] | None = None, procedural: dict[str, Any] | None = None,
+                references: dict[str, Any] | None = None, **meta: Any) -> dict[str, Any]:
+    """A policy document; extra keyword arguments go into ``meta`` (JSON values)."""
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "meta": {"program": program, "file_hash": file_hash, "seed": seed, "episodes": episodes,
+                 **meta},
+        "qtable": qtable,
+        "procedural": procedural,
+        "references": references,
+    }
+
+
+def source_hash(text: str | bytes) -> str:
+    """``sha256:HEX`` of a program's source, for ``meta.file_hash``."""
+    data = text.encode("utf-8") if isinstance(text, str) else text
+    return "sha256:" + hashlib.sha256(data).hexdigest()
+
+
+def save_policy(path: str | Path, policy: dict[str, Any]) -> None:
+    """Validate ``policy`` and write it to ``path`` atomically."""
+    path = Path(path)
+    validate_policy(policy, "policy")
+    try:
+        text = json.dumps(policy, indent=1, allow_nan=False, sort_keys=False) + "\n"
+    except (TypeError, ValueError) as e:
+        raise CblDataError(f"{path}: the policy is not plain JSON data: {e}") from None
+    _write_atomic(path, text.encode("utf-8"))
+
+
+def load_policy(path: str | Path) -> dict[str, Any]:
+    """Read and validate a policy file."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as e:
+        raise CblDataError(f"{path}: cannot read the policy file: {e.strerror or e}") from None
+    try:
+        d = json.loads(raw.decode("utf-8"), parse_constant=_no_constant)
+    except UnicodeDecodeError:
+        raise CblDataError(f"{path}: not a CBL policy file (not UTF-8 text)") from None
+    except (json.JSONDecodeError, ValueError) as e:
+        raise CblDataError(f"{path}: not a CBL policy file (not JSON: {e})") from None
+    try:
+        return validate_policy(d, "policy")
+    except CblDataError as e:
+        raise CblDataError(f"{path}: {e.message}") from None
+
+
+def validate_policy(d: Any, where: str = "policy") -> dict[str, Any]:
+    """Check a whole policy document; returns it unchanged."""
+    d = jc.obj(d, where)
+    if d.get("format") != FORMAT:
+        raise jc.fail(f"{where}.format", f"must be '{FORMAT}' (this is not a CBL policy file)")
+    version = jc.integer(jc.key(d, "version", where), f"{where}.version", 1)
+    if version > VERSION:
+        raise jc.fail(f"{where}.version", f"{version} is newer than this CBL reads ({VERSION})")
+    unknown = set(d) - {"format", "version", "meta", "qtable", "procedural", "references"}
+    if unknown:
+        raise jc.fail(where, f"unknown key(s) {', '.join(sorted(unknown))}")
+    meta = jc.obj(jc.key(d, "meta", where), f"{where}.meta")
+    for k, kind in META_KEYS.items():
+        v = jc.key(meta, k, f"{where}.meta")
+        if kind is int:
+            jc.integer(v, f"{where}.meta.{k}", 0)
+        else:
+            jc.string(v, f"{where}.meta.{k}")
+    if jc.key(d, "qtable", where) is not None:
+        validate_qtable(d["qtable"], "qtable")
+    if jc.key(d, "procedural", where) is not None:
+        validate_procedural(d["procedural"], "procedural")
+    if jc.key(d, "references", where) is not None:
+        jc.obj(d["references"], "references")
+    return d
+
+
+def check_program(policy: dict[str, Any], program: str, file_hash: str | None = None) -> None:
+    """CblDataError unless ``policy`` was learned for ``program`` (and, when given, the same
+    source text)."""
+    meta = policy["meta"]
+    if meta["program"] != program:
+        raise CblDataError(f"the policy is for program '{meta['program']}', not '{program}'")
+    if file_hash is not None and meta["file_hash"] != file_hash:
+        raise CblDataError(f"the policy was learned from another version of '{program}' "
+                           f"({meta['file_hash'][:19]}..., now {file_hash[:19]}...)")
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    folder = path.parent if str(path.parent) else Path(".")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as e:
+        raise CblDataError(f"{path}: cannot write the policy file: {e.strerror or e}") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException as e:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        if isinstance(e, OSError):
+            raise CblDataError(f"{path}: cannot write the policy file: {e.strerror or e}") from None
+        raise
+    _fsync_folder(folder)
+
+
+def _fsync_folder(folder: Path) -> None:
+    """Make the rename itself durable where the platform allows it."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _no_constant(name: str) -> None:
+    raise ValueError(f"{name} is not a number a policy file may hold")

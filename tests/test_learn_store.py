@@ -1,0 +1,187 @@
+"""Policy files: round trip, atomic replacement, and rejection of corrupt or forged files."""
+
+from __future__ import annotations
+
+import json
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cbl.errors import CblDataError
+from cbl.lang.checked import ControllerAction, PrimitiveDef, Slot
+from cbl.learn.procedural import ProceduralPolicy
+from cbl.learn.qlearning import QTable
+from cbl.learn.store import (check_program, load_policy, make_policy, save_policy,
+                             source_hash, validate_policy)
+from cbl.learn.synthetic import paper_effector, scene_context
+from cbl.robot import robot_by_name
+
+DEXTER = robot_by_name("dexter")
+REACH = ControllerAction((PrimitiveDef("reach", Slot("x", "type", "x", ("x_sat",)),
+                                       Slot("arm", "class", "theta", DEXTER.classes["arm"])),))
+SOURCE = "program reach_touch { }\n"
+
+
+def learned(seed: int = 0) -> dict:
+    rng = np.random.default_rng(seed)
+    q = QTable(3, 0.1, 0.8, 0.2, rng)
+    q.update(("X", "0", "-"), 1, 1.0, ("X", "1", "1"), True)
+    q.update(("X", "X", "X"), 2, 0.0, ("X", "0", "-"), False)
+    p = ProceduralPolicy(("position", "velocity", "volume"), DEXTER, rng)
+    p.choices(REACH.text, REACH)
+    for scene in DEXTER.scenes:
+        c = scene_context(DEXTER, scene, rng)
+        for b in p.rank(REACH.text, c):
+            ok = b["reach.effector"] == paper_effector(c)
+            p.record(REACH.text, c, b, ok)
+            if ok:
+                break
+    p.fit()
+    return make_policy(program="reach_touch", file_hash=source_hash(SOURCE), seed=seed,
+                       episodes=7, qtable=q.to_json(), procedural=p.to_json(),
+                       references={"saccade": [[0.1, -0.2], [0.0, 0.3]]}, trial=3)
+
+
+def test_round_trip(tmp_path):
+    f = tmp_path / "reach_touch.policy.json"
+    d = learned()
+    save_policy(f, d)
+    back = load_policy(f)
+    assert back == json.loads(json.dumps(d))
+    assert back["meta"]["trial"] == 3 and back["meta"]["file_hash"].startswith("sha256:")
+    q = QTable.from_json(back["qtable"], np.random.default_rng(0))
+    assert q.value(("X", "0", "-"), 1) == pytest.approx(0.1)
+    p = ProceduralPolicy.from_json(back["procedural"], DEXTER, np.random.default_rng(0))
+    c = {"position": np.array([0.5, 0.3, 0.8]), "velocity": np.zeros(3), "volume": 1e-4}
+    assert len(p.rank(REACH.text, c)) == 3
+    check_program(back, "reach_touch", source_hash(SOURCE))
+    assert not list(tmp_path.glob(".*.tmp"))  # no temporary file left behind
+
+
+def test_saved_file_is_plain_json(tmp_path):
+    f = tmp_path / "p.json"
+    save_policy(f, learned())
+    text = f.read_text(encoding="utf-8")
+    assert text.startswith("{") and json.loads(text)["format"] == "cbl-policy"
+    learn = Path(__file__).resolve().parents[1] / "cbl" / "learn"
+    for name in ("store", "qlearning", "procedural", "procedural_json", "tree_json", "jsoncheck"):
+        src = learn / f"{name}.py"
+        assert "import pickle" not in src.read_text() and "joblib" not in src.read_text(), src
+
+
+def test_overwrite_replaces_the_old_file(tmp_path):
+    f = tmp_path / "p.json"
+    save_policy(f, learned(0))
+    save_policy(f, learned(1))
+    assert load_policy(f)["meta"]["seed"] == 1
+
+
+def test_a_crash_mid_write_leaves_the_old_file(tmp_path):
+    f = tmp_path / "p.json"
+    save_policy(f, learned(0))
+    old = f.read_bytes()
+    code = f"""
+import os, json
+import cbl.learn.store as store
+real_fsync = os.fsync
+def crash(fd):
+    os.write(fd, b"garbage")  # more bytes on their way, then the process dies
+    os._exit(9)
+os.fsync = crash
+d = json.load(open({str(f)!r}))
+d["meta"]["seed"] = 99
+store.save_policy({str(f)!r}, d)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 9, out.stderr
+    assert f.read_bytes() == old
+    assert load_policy(f)["meta"]["seed"] == 0
+
+
+def test_a_failed_replace_keeps_the_old_file_and_no_temporary(tmp_path, monkeypatch):
+    f = tmp_path / "p.json"
+    save_policy(f, learned(0))
+    old = f.read_bytes()
+
+    def fail(*_):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("cbl.learn.store.os.replace", fail)
+    with pytest.raises(CblDataError, match="cannot write the policy file: No space left"):
+        save_policy(f, learned(1))
+    assert f.read_bytes() == old and sorted(p.name for p in tmp_path.iterdir()) == ["p.json"]
+
+
+def test_unwritable_folder(tmp_path):
+    with pytest.raises(CblDataError, match="cannot write"):
+        save_policy(tmp_path / "missing" / "p.json", learned())
+
+
+def test_unsavable_values_are_refused(tmp_path):
+    d = learned()
+    d["references"] = {"x": float("nan")}
+    with pytest.raises(CblDataError, match="not plain JSON"):
+        save_policy(tmp_path / "p.json", d)
+    d["references"] = {"x": object()}
+    with pytest.raises(CblDataError, match="not plain JSON"):
+        save_policy(tmp_path / "p.json", d)
+    d = learned()
+    d["qtable"]["alpha"] = 3.0
+    with pytest.raises(CblDataError, match="qtable.alpha"):
+        save_policy(tmp_path / "p.json", d)
+    assert not (tmp_path / "p.json").exists()
+
+
+def write(tmp_path: Path, data: bytes | str) -> Path:
+    f = tmp_path / "bad.json"
+    f.write_bytes(data if isinstance(data, bytes) else data.encode())
+    return f
+
+
+def edited(fn) -> str:
+    d = json.loads(json.dumps(learned()))
+    fn(d)
+    return json.dumps(d)
+
+
+@pytest.mark.parametrize("data, words", [
+    (pickle.dumps({"format": "cbl-policy"}), "not a CBL policy file"),
+    (b"\x80\x04\x95garbage\xff", "not a CBL policy file"),
+    ('{"format": "cbl-policy", "vers', "not JSON"),
+    ("[1, 2]", "policy: must be an object"),
+    ('{"format": "other"}', "policy.format: must be 'cbl-policy'"),
+    (edited(lambda d: d.update(version=2)), "newer than this CBL reads"),
+    (edited(lambda d: d.update(version="1")), "policy.version: must be an integer"),
+    (edited(lambda d: d.update(extra=1)), "unknown key(s) extra"),
+    (edited(lambda d: d["meta"].pop("program")), "policy.meta.program: missing"),
+    (edited(lambda d: d["meta"].update(episodes=-1)), "policy.meta.episodes"),
+    (edited(lambda d: d["qtable"]["entries"][0].update(values=[1.0])), "qtable.entries[0].values"),
+    (edited(lambda d: d["procedural"].update(kind="pickle")), "procedural.kind"),
+    (edited(lambda d: d["procedural"]["actions"]["reach(x, arm)"]["tree"]["left"].__setitem__(0, 0)),
+     "children"),
+    (edited(lambda d: d.update(references=[1])), "references: must be an object"),
+    (json.dumps(learned()).replace('"alpha": 0.1', '"alpha": NaN'), "NaN is not a number"),
+])
+def test_corrupt_or_forged_files_are_one_line_errors(tmp_path, data, words):
+    f = write(tmp_path, data)
+    with pytest.raises(CblDataError) as e:
+        load_policy(f)
+    assert words in e.value.message
+    assert e.value.message.startswith(str(f)) and "\n" not in e.value.message
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(CblDataError, match="cannot read the policy file"):
+        load_policy(tmp_path / "nope.json")
+
+
+def test_check_program():
+    d = validate_policy(learned())
+    with pytest.raises(CblDataError, match="for program 'reach_touch', not 'saccade_track'"):
+        check_program(d, "saccade_track")
+    with pytest.raises(CblDataError, match="another version"):
+        check_program(d, "reach_touch", source_hash(SOURCE + "# edited\n"))
