@@ -273,3 +273,12 @@ def test_forged_policies_are_rejected(trained, forge, words):
     with pytest.raises(CblDataError) as e:
         ProceduralPolicy.from_json(d, DEXTER, np.random.default_rng(0))
     assert words in e.value.message
+
+
+def test_importing_the_learning_core_does_not_import_sklearn_mujoco_or_rerun():
+    code = ("import sys, cbl.learn.procedural, cbl.learn.store, cbl.learn.reward, "
+            "cbl.learn.qlearning, cbl.learn.synthetic\n"
+            "print(sorted(m for m in ('sklearn', 'mujoco', 'rerun') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
