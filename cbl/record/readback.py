@@ -56,6 +56,10 @@ class Entity:
         t, v = self.rows("Scalars:scalars", timeline)
         return t, np.array([x[0] if x else np.nan for x in v], dtype=float)
 
+    def values(self, component: str) -> list[Any]:
+        """Every value of ``component``, in chunk order, whatever its timelines."""
+        return [v for ch in self.chunks for v in ch.components.get(component, [])]
+
     def static(self, component: str) -> list[Any]:
         return [v for ch in self.chunks if ch.static for v in ch.components.get(component, [])]
 

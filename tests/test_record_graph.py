@@ -1,0 +1,49 @@
+"""The policy graph of a program: states as nodes, actions as labelled nodes between them."""
+
+from __future__ import annotations
+
+from cbl.lang.checked import PatternDef
+from cbl.record.graph import CURRENT, GOAL, PolicyGraph, state_label
+from cbl.runtime.results import Transition
+
+
+def _t(s, a, text, s2):
+    return Transition("p", 0, s, a, text, (), s2, 0.0, 10, 0.1, False, "state")
+
+
+def _nodes(g):
+    nodes, edges = g.archetypes()
+    ids = [str(x) for x in nodes.node_ids.as_arrow_array().to_pylist()]
+    colors = nodes.colors.as_arrow_array().to_pylist()
+    return ids, colors, edges.edges.as_arrow_array().to_pylist()
+
+
+def test_labels_follow_the_paper():
+    assert state_label(("X", "0", "-")) == "(X0-)"
+    assert state_label(("left", "0")) == "(left, 0)"
+
+
+def test_fig4_walk():
+    g = PolicyGraph(goals=(PatternDef(("_", "_", "1")),))
+    assert g.visit(("X", "X", "X"))
+    assert not g.visit(("X", "X", "X"))  # nothing new to draw
+    g.transition(_t(("X", "X", "X"), 2, "touch <| reach", ("X", "0", "-")))
+    g.transition(_t(("X", "0", "-"), 2, "touch <| reach", ("X", "1", "1")))
+    ids, colors, edges = _nodes(g)
+    assert ids == ["s:X,X,X", "s:X,0,-", "s:X,1,1", "a:X,X,X|2", "a:X,0,-|2"]
+    assert len(edges) == 4
+    # the current state (a goal) is drawn as current
+    packed = {i: c for i, c in zip(ids, colors)}
+    rgba = lambda c: (c[0] << 24) | (c[1] << 16) | (c[2] << 8) | 0xFF
+    assert packed["s:X,1,1"] == rgba(CURRENT)
+    g.visit(("X", "X", "X"))
+    ids, colors, _ = _nodes(g)
+    assert dict(zip(ids, colors))["s:X,1,1"] == rgba(GOAL)
+
+
+def test_repeated_transitions_add_nothing():
+    g = PolicyGraph()
+    for _ in range(3):
+        g.transition(_t(("X",), 0, "reach", ("1",)))
+    ids, _, edges = _nodes(g)
+    assert len(ids) == 3 and len(edges) == 2
