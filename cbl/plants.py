@@ -1,7 +1,8 @@
 """The plants CBL can run a robot on, by name; each imported only when asked for.
 
 ``mujoco``: full physics (cbl.sim), the reference. ``kinematic``: the light kinematic Dexter
-(cbl.kinematic), documented in docs/kinematic.md, for fast experiments. The registry is code,
+(cbl.kinematic), documented in docs/kinematic.md, for fast experiments. ``planar``: the test
+double of the test suite (cbl.testing.planar, robot ``planar``). The registry is code,
 never data: a robot description cannot name Python to run.
 """
 
@@ -13,7 +14,7 @@ from cbl.errors import CblUsageError
 from cbl.robot import Robot
 from cbl.runtime.plant import Plant
 
-PLANTS = ("mujoco", "kinematic")
+PLANTS = ("mujoco", "kinematic", "planar")
 
 
 def make_plant(kind: str, robot: Robot, **options: Any) -> Plant:
@@ -26,4 +27,8 @@ def make_plant(kind: str, robot: Robot, **options: Any) -> Plant:
         from cbl.kinematic import load as load_kinematic
 
         return load_kinematic(robot, **options)
+    if kind == "planar":
+        from cbl.testing.planar import PlanarPlant
+
+        return PlanarPlant(robot, **options)
     raise CblUsageError(f"unknown plant '{kind}'; known: {', '.join(PLANTS)}")

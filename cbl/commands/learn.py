@@ -1,0 +1,108 @@
+"""learn a program's policies over an experiment's trials (the paper's section 4.2)"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+from typing import Any
+
+from cbl.errors import CblUsageError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", help="a .cbl file with experiments")
+    p.add_argument("--experiment", action="append", metavar="NAME",
+                   help="an experiment of the file (repeatable; default: every experiment)")
+    p.add_argument("--out", required=True, metavar="DIR", help="where results go")
+    p.add_argument("--trials", type=int, metavar="N", help="trials per experiment (default: its own)")
+    p.add_argument("--episodes", type=int, metavar="N", help="cap the episodes of each trial")
+    p.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 1)), metavar="J",
+                   help="parallel processes (default: one per core)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic", "planar"),
+                   help="mujoco: full physics (default); kinematic: the light model of docs/kinematic.md")
+    p.add_argument("--explore-off-after", type=int, metavar="N",
+                   help="turn exploration off after N episodes (the robot protocol of Fig. 6)")
+    p.add_argument("--reference", metavar="CSV", help="another run's curves.csv to draw beside these")
+    p.add_argument("--resume", action="store_true",
+                   help="continue unfinished trials in DIR from their last saved episode")
+
+
+def run(args: argparse.Namespace) -> int:
+    from cbl.lang.load import load_program
+
+    for flag in ("trials", "episodes", "jobs"):
+        v = getattr(args, flag)
+        if v is not None and v < 1:
+            raise CblUsageError(f"--{flag} must be at least 1, not {v}")
+    checked = load_program(args.file)
+    names = args.experiment or list(checked.experiments)
+    if not names:
+        raise CblUsageError(f"{args.file} declares no experiment")
+    for n in names:
+        if n not in checked.experiments:
+            from cbl.errors import did_you_mean
+
+            raise CblUsageError(f"unknown experiment '{n}'{did_you_mean(n, list(checked.experiments))}")
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise CblUsageError(f"--out {out}: {e.strerror}") from None
+    from cbl.learn.experiment import jobs_for, run_jobs
+    from cbl.learn.trial import load_trial
+
+    docs: dict[str, list[dict[str, Any]]] = {}
+    failures: list[str] = []
+    for name in names:
+        exp = checked.experiments[name]
+        trials = args.trials or exp.trials
+        jobs = jobs_for(args.file, name, range(trials), seed=args.seed, plant=args.plant, out=out,
+                        resume=args.resume, episodes=args.episodes,
+                        explore_after=args.explore_off_after)
+        with _progress(f"{name}", trials) as advance:
+            def done(job, doc, err):
+                if err:
+                    failures.append(f"{name} trial {job.trial}: {err}")
+                advance(job.trial, doc)
+
+            run_jobs(jobs, args.jobs, done)
+        docs[name] = [load_trial(Path(j.checkpoint)) for j in jobs if Path(j.checkpoint).exists()]
+    for f in failures:
+        print(f"cbl learn: {f}")
+    from cbl.learn.report import write_report
+
+    written = write_report(checked, docs, out, reference=args.reference)
+    for p in written:
+        print(f"wrote {p}")
+    return 1 if failures else 0
+
+
+class _progress:
+    """A rich progress bar over trials (plain lines when not a terminal)."""
+
+    def __init__(self, label: str, total: int):
+        self.label, self.total = label, total
+
+    def __enter__(self):
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self.p = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                          TimeElapsedColumn(), TextColumn("{task.fields[info]}"))
+        self.p.__enter__()
+        self.task = self.p.add_task(self.label, total=self.total, info="")
+
+        def advance(trial: int, doc: dict[str, Any] | None) -> None:
+            info = ""
+            if doc:
+                recs = doc["records"]
+                goals = sum(r["goal"] for r in recs)
+                info = f"trial {trial}: {goals}/{len(recs)} episodes reached the goal"
+            self.p.update(self.task, advance=1, info=info)
+
+        return advance
+
+    def __exit__(self, *exc: object) -> None:
+        self.p.__exit__(*exc)
+

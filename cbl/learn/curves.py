@@ -1,0 +1,113 @@
+"""Learning curves: the paper's figure of merit over trials, and the summary a researcher wants.
+
+Per episode: reward per state transition of the top program, normalised by the optimum of that
+episode's scene. The optimum of a scene is the best reward per transition any trial of the
+condition reached there, in its greedy runs or in training (the optimal policy's value is the
+most any run can earn, so the best run seen is its estimate). An epsilon-greedy learner then
+tops out near 1 - epsilon (0.8 for the paper's 0.2). The spread is the standard deviation over
+trials.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass
+from typing import Any, Iterable, Sequence
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Curve:
+    condition: str
+    mean: np.ndarray  # per episode
+    spread: np.ndarray  # standard deviation over trials
+    trials: int
+    switches: tuple[int, ...]  # first episode of each stage after the first
+    optimum: dict[str, float]
+    epsilon: float
+
+
+def scene_optimum(docs: Sequence[dict[str, Any]]) -> dict[str, float]:
+    best: dict[str, float] = {}
+    for d in docs:
+        runs = [(r["scene"], r["reward"], r["transitions"]) for r in d["records"]]
+        runs += [(g["scene"], g["reward"], g["transitions"]) for g in d.get("greedy", [])]
+        for scene, reward, n in runs:
+            if n and reward > 0:
+                best[scene] = max(best.get(scene, 0.0), reward / n)
+    return best
+
+
+def normalised_matrix(docs: Sequence[dict[str, Any]], optimum: dict[str, float]) -> np.ndarray:
+    """trials x episodes of normalised reward per transition (NaN where a trial is shorter)."""
+    n = max((len(d["records"]) for d in docs), default=0)
+    out = np.full((len(docs), n), np.nan)
+    for i, d in enumerate(docs):
+        for j, r in enumerate(d["records"]):
+            opt = optimum.get(r["scene"])
+            rpt = r["reward"] / r["transitions"] if r["transitions"] else 0.0
+            out[i, j] = rpt / opt if opt else 0.0
+    return out
+
+
+def curve_of(condition: str, docs: Sequence[dict[str, Any]], epsilon: float = 0.2) -> Curve:
+    optimum = scene_optimum(docs)
+    m = normalised_matrix(docs, optimum)
+    with np.errstate(invalid="ignore"):
+        mean = np.nanmean(m, axis=0) if m.size else np.zeros(0)
+        spread = np.nanstd(m, axis=0) if m.size else np.zeros(0)
+    switches: list[int] = []
+    if docs:
+        n = 0
+        for s in docs[0]["plan"]["stages"][:-1]:
+            n += s["episodes"]
+            switches.append(n)
+    return Curve(condition, mean, spread, len(docs), tuple(switches), optimum, epsilon)
+
+
+def trailing_mean(x: np.ndarray, window: int = 10) -> np.ndarray:
+    """Mean of the last ``window`` values at each episode (fewer at the start)."""
+    c = np.cumsum(np.insert(np.nan_to_num(x), 0, 0.0))
+    idx = np.arange(1, len(x) + 1)
+    lo = np.maximum(idx - window, 0)
+    return (c[idx] - c[lo]) / (idx - lo)
+
+
+def episodes_to(curve: Curve, level: float, start: int = 0, window: int = 10) -> int | None:
+    """Episodes from ``start`` until the trailing mean first reaches ``level``."""
+    tm = trailing_mean(curve.mean, window)
+    hits = np.flatnonzero(tm[start:] >= level)
+    return int(hits[0]) + 1 if len(hits) else None
+
+
+def summary_of(curve: Curve, window: int = 10) -> dict[str, Any]:
+    """Per condition: trials, episodes, episodes to 90 % of the epsilon-greedy optimum
+    (1 - epsilon), the final mean, and for staged runs the recovery after each switch."""
+    plateau = 1.0 - curve.epsilon
+    out: dict[str, Any] = {
+        "trials": curve.trials,
+        "episodes": int(len(curve.mean)),
+        "epsilon_greedy_optimum": plateau,
+        "episodes_to_90_percent": episodes_to(curve, 0.9 * plateau, 0, window),
+        "final_mean": float(np.mean(curve.mean[-window:])) if len(curve.mean) else None,
+        "optimum_per_scene": curve.optimum,
+    }
+    recov = []
+    for s in curve.switches:
+        recov.append({"switch": s, "episodes_to_within_10_percent":
+                      episodes_to(curve, 0.9 * plateau, s, window=min(window, 5))})
+    if recov:
+        out["after_switch"] = recov
+    return out
+
+
+def curves_csv(curves: Iterable[Curve]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["condition", "episode", "mean", "spread", "trials"])
+    for c in curves:
+        for e, (m, s) in enumerate(zip(c.mean, c.spread)):
+            w.writerow([c.condition, e, f"{m:.6f}", f"{s:.6f}", c.trials])
+    return buf.getvalue()

@@ -1,0 +1,85 @@
+"""Experiments: independent, seeded trials of one condition, in parallel processes.
+
+Each trial is saved to ``DIR/trials/CONDITION/trial-NNN.json`` after every episode; a killed
+run restarted with ``resume`` continues every unfinished trial from its last saved episode.
+Workers load the program themselves (plain paths and values cross the process boundary).
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+from cbl.errors import CblError
+from cbl.runtime.params import RunParams
+
+
+@dataclass(frozen=True)
+class TrialJob:
+    file: str
+    experiment: str
+    trial: int
+    seed: int
+    plant: str
+    checkpoint: str
+    resume: bool
+    episodes: int | None = None
+    explore_after: int | None = None
+    params: RunParams = RunParams()
+    plant_options: tuple[tuple[str, Any], ...] = ()
+
+
+def trial_path(out: Path, condition: str, trial: int) -> Path:
+    return out / "trials" / condition / f"trial-{trial:03d}.json"
+
+
+def run_job(job: TrialJob) -> dict[str, Any]:
+    """Run one trial in this process (the worker entry point)."""
+    from cbl.lang.load import load_program
+    from cbl.learn.store import source_hash
+    from cbl.learn.trial import plan_of, run_trial
+    from cbl.plants import make_plant
+
+    checked = load_program(job.file)
+    exp = checked.experiments[job.experiment]
+    plan = plan_of(exp, seed=job.seed, trial=job.trial,
+                   file_hash=source_hash(Path(job.file).read_bytes()), episodes=job.episodes)
+    if job.explore_after is not None:
+        plan = replace(plan, explore_after=job.explore_after)
+    assert checked.robot is not None
+    plant = make_plant(job.plant, checked.robot, **dict(job.plant_options))
+    return run_trial(checked, plan, plant, checkpoint=Path(job.checkpoint), resume=job.resume,
+                     params=job.params)
+
+
+def _safe(job: TrialJob) -> tuple[TrialJob, dict[str, Any] | None, str]:
+    try:
+        return job, run_job(job), ""
+    except CblError as e:
+        return job, None, e.render()
+    except KeyboardInterrupt:
+        return job, None, "interrupted"
+
+
+def run_jobs(jobs: list[TrialJob], n_jobs: int,
+             on_done: Callable[[TrialJob, dict[str, Any] | None, str], None]) -> None:
+    """Run ``jobs`` on ``n_jobs`` processes (1: in this process), reporting each as it ends."""
+    if n_jobs <= 1 or len(jobs) <= 1:
+        for job in jobs:
+            on_done(*_safe(job))
+        return
+    ctx = mp.get_context("spawn")  # no inherited MuJoCo or Rerun state in the workers
+    with ctx.Pool(min(n_jobs, len(jobs))) as pool:
+        for job, doc, err in pool.imap_unordered(_safe, jobs):
+            on_done(job, doc, err)
+
+
+def jobs_for(file: str, experiment: str, trials: Iterable[int], *, seed: int, plant: str,
+             out: Path, resume: bool, episodes: int | None = None,
+             explore_after: int | None = None, condition: str | None = None,
+             params: RunParams | None = None) -> list[TrialJob]:
+    cond = condition or experiment
+    return [TrialJob(file, experiment, t, seed, plant, str(trial_path(out, cond, t)), resume,
+                     episodes, explore_after, params or RunParams()) for t in trials]

@@ -1,0 +1,94 @@
+"""What ``cbl learn`` leaves in its output folder, from the saved trial documents.
+
+``curves.csv`` (condition, episode, mean, spread, trials), ``figure.png`` (Fig. 5 style),
+``summary.json`` (per condition), ``policy.json`` (the last trial's learned policy, and one per
+condition under ``CONDITION/``), the greedy declarative policy as ``policy.txt``, ``policy.dot``
+and ``policy.png`` (Fig. 4 style), the procedural tree as ``tree.txt`` and ``tree.png``
+(Fig. 8 style).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from cbl.errors import CblUsageError
+from cbl.lang.checked import CheckedProgram
+from cbl.learn import figures
+from cbl.learn.curves import Curve, curve_of, curves_csv, summary_of
+from cbl.learn.store import save_policy
+
+
+def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, Any]]], out: Path,
+                 *, reference: str | None = None) -> list[Path]:
+    written: list[Path] = []
+    curves: list[Curve] = []
+    summary: dict[str, Any] = {}
+    for name, ds in docs.items():
+        if not ds:
+            continue
+        prog = checked.programs[checked.experiments[name].program]
+        eps = prog.learn.epsilon if prog.learn else 0.0
+        c = curve_of(name, ds, eps)
+        curves.append(c)
+        summary[name] = summary_of(c)
+        written += _policy_outputs(checked, name, ds[-1], out / name)
+    if not curves:
+        return written
+    (out / "curves.csv").write_text(curves_csv(curves), encoding="utf-8")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    ref = _reference_curve(reference) if reference else None
+    figures.plot_curves(curves, out / "figure.png", reference=ref)
+    written += [out / "curves.csv", out / "summary.json", out / "figure.png"]
+    last = list(docs)[-1]
+    written += _policy_outputs(checked, last, docs[last][-1], out)
+    return written
+
+
+def _policy_outputs(checked: CheckedProgram, condition: str, doc: dict[str, Any], folder: Path) -> list[Path]:
+    folder.mkdir(parents=True, exist_ok=True)
+    policy = doc["policy"]
+    prog = checked.programs[policy["meta"]["program"]]
+    actions = [a.text for a in prog.actions]
+    save_policy(folder / "policy.json", policy)
+    edges = figures.policy_edges(doc.get("greedy", []))
+    (folder / "policy.txt").write_text(figures.policy_table(policy.get("qtable"), actions), encoding="utf-8")
+    (folder / "policy.dot").write_text(figures.policy_dot(edges, prog.name), encoding="utf-8")
+    figures.plot_policy_graph(edges, folder / "policy.png", f"{prog.name}: greedy policy ({condition})")
+    out = [folder / "policy.json", folder / "policy.txt", folder / "policy.dot", folder / "policy.png"]
+    tree = tree_text(checked, policy)
+    if tree is not None:
+        (folder / "tree.txt").write_text(tree + "\n", encoding="utf-8")
+        figures.plot_tree_text(tree, folder / "tree.png", f"{prog.name}: procedural policy psi")
+        out += [folder / "tree.txt", folder / "tree.png"]
+    return out
+
+
+def tree_text(checked: CheckedProgram, policy: dict[str, Any]) -> str | None:
+    if not policy.get("procedural") or checked.robot is None:
+        return None
+    from cbl.learn.procedural import ProceduralPolicy
+
+    proc = ProceduralPolicy.from_json(policy["procedural"], checked.robot, np.random.default_rng(0))
+    return "\n\n".join(proc.describe(k) for k in proc.models)
+
+
+def _reference_curve(path: str) -> Curve:
+    try:
+        rows = list(csv.DictReader(Path(path).open(encoding="utf-8")))
+        by: dict[str, list[tuple[int, float, float, int]]] = {}
+        for r in rows:
+            by.setdefault(r["condition"], []).append(
+                (int(r["episode"]), float(r["mean"]), float(r["spread"]), int(r["trials"])))
+    except (OSError, KeyError, ValueError) as e:
+        raise CblUsageError(f"--reference {path}: not a curves.csv ({e})") from None
+    if not by:
+        raise CblUsageError(f"--reference {path}: no rows")
+    name, pts = next(iter(by.items()))
+    pts.sort()
+    return Curve(name, np.array([p[1] for p in pts]), np.array([p[2] for p in pts]), pts[0][3],
+                 (), {}, 0.2)
