@@ -1,0 +1,110 @@
+"""The `cbl` command: check and fmt, exit codes 0/1/2, error format, --debug, --version,
+and no heavy imports on the check path."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from cbl import __version__
+from cbl.cli import COMMANDS, main
+
+BAD = """robot dexter
+potential reach : x -> theta = quadratic()
+program p {
+    actions { reach(x, arm_middle) rech(x, arm) }
+    learn qlearning(alpha = 2)
+}
+"""
+
+
+@pytest.fixture
+def bad_file(tmp_path):
+    f = tmp_path / "bad.cbl"
+    f.write_text(BAD)
+    return f
+
+
+def test_check_clean_exits_0(programs_dir, capsys):
+    assert main(["check", str(programs_dir / "reach_touch.cbl")]) == 0
+    assert "reach_touch.cbl: ok" in capsys.readouterr().out
+
+
+def test_check_errors_exit_1_with_every_error_and_caret(bad_file, capsys):
+    assert main(["check", str(bad_file)]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert err[0] == f"{bad_file}:4:24: error: unknown effector, class or type 'arm_middle'; " \
+                     "did you mean arm_left, arm_right?"
+    assert err[1] == "        actions { reach(x, arm_middle) rech(x, arm) }"
+    assert err[2] == "                           ^"
+    assert err[3].startswith(f"{bad_file}:4:36: error: unknown potential 'rech'")
+    assert err[6].startswith(f"{bad_file}:5:29: error: alpha is a number from 0 to 1")
+    assert err[-1] == f"{bad_file}: 3 errors"
+
+
+def test_several_files_one_bad(bad_file, programs_dir, capsys):
+    assert main(["check", str(programs_dir / "saccade_track.cbl"), str(bad_file)]) == 1
+    out = capsys.readouterr()
+    assert "saccade_track.cbl: ok" in out.out and "bad.cbl: 3 errors" in out.err
+
+
+def test_usage_errors_exit_2(tmp_path, capsys):
+    assert main(["check"]) == 2
+    assert main(["check", str(tmp_path / "missing.cbl")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    assert main(["check", str(tmp_path)]) == 2
+    assert main(["frobnicate"]) == 2
+    assert main([]) == 2
+    assert main(["fmt", "--write", "--check", str(tmp_path)]) == 2
+
+
+def test_version_and_help(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"cbl {__version__}"
+    assert main(["--help"]) == 0
+    out = capsys.readouterr().out
+    assert all(c in out for c in COMMANDS)
+
+
+def test_debug_shows_the_traceback(tmp_path, capsys):
+    from cbl.errors import CblUsageError
+
+    missing = str(tmp_path / "missing.cbl")
+    assert main(["check", missing]) == 2
+    assert "Traceback" not in capsys.readouterr().err
+    with pytest.raises(CblUsageError):
+        main(["--debug", "check", missing])
+    with pytest.raises(CblUsageError):
+        main(["check", "--debug", missing])
+
+
+def test_fmt(tmp_path, capsys):
+    f = tmp_path / "p.cbl"
+    f.write_text("program p{learn qlearning()   # c\n}\n")
+    assert main(["fmt", str(f)]) == 0
+    assert capsys.readouterr().out == "program p {\n    learn qlearning()  # c\n}\n"
+    assert main(["fmt", "--check", str(f)]) == 1
+    assert "would reformat" in capsys.readouterr().out
+    assert main(["fmt", "--write", str(f)]) == 0
+    assert main(["fmt", "--check", str(f)]) == 0
+    g = tmp_path / "bad.cbl"
+    g.write_text("program {")
+    assert main(["fmt", str(g)]) == 1
+    assert "bad.cbl:1:9: error: unexpected '{'; expected a name" in capsys.readouterr().err
+
+
+def test_real_entry_point_no_heavy_imports(programs_dir, bad_file):
+    code = ("import sys, json; from cbl.cli import main; rc = main(sys.argv[1:]); "
+            "heavy = [m for m in ('numpy', 'mujoco', 'rerun', 'sklearn', 'matplotlib') "
+            "if m in sys.modules]; print(json.dumps([rc, heavy]))")
+    for target, want in ((programs_dir / "experiments.cbl", 0), (bad_file, 1)):
+        r = subprocess.run([sys.executable, "-c", code, "check", "-q", str(target)],
+                           capture_output=True, text=True, timeout=60)
+        assert json.loads(r.stdout.strip().splitlines()[-1]) == [want, []]
+        assert "Traceback" not in r.stderr
+    r = subprocess.run([sys.executable, "-m", "cbl.cli", "check", str(bad_file)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1 and "Traceback" not in r.stderr and "^" in r.stderr
