@@ -115,7 +115,8 @@ class ProceduralPolicy:
 
     def rank(self, action_key: str, context: Context,
              only: Collection[str] | None = None) -> list[Binding]:
-        """The compatible bindings allowed by ``only``, best first."""
+        """The compatible bindings allowed by ``only``, best first (empty when ``only`` allows
+        none)."""
         return [b for b, _ in self.scores(action_key, context, only)]
 
     def scores(self, action_key: str, context: Context,
