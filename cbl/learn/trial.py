@@ -195,11 +195,17 @@ def run_trial(
     params: RunParams | None = None,
     observers: tuple[Observer, ...] = (),
     on_episode: Callable[[EpisodeRecord], None] | None = None,
+    learner: Learner | None = None,
+    explore: bool = True,
+    learning: bool = True,
+    greedy_runs: bool = True,
 ) -> dict[str, Any]:
     """Run (or resume) one trial; returns the trial document that is also saved to
-    ``checkpoint`` after every episode."""
+    ``checkpoint`` after every episode. ``learner`` (a fresh one by default) is updated in
+    place, also when resuming; ``explore``/``learning`` off run its policy greedily as it is."""
     rng = np.random.default_rng([plan.seed, plan.trial])
-    learner = new_learner(checked, plan.program, rng)
+    if learner is None:
+        learner = new_learner(checked, plan.program, rng)
     records: list[EpisodeRecord] = []
     if resume and checkpoint is not None and checkpoint.exists():
         doc = load_trial(checkpoint)
@@ -207,10 +213,12 @@ def run_trial(
             raise CblDataError(f"{checkpoint}: saved for another plan (experiment, seed or "
                                "episodes differ); remove it or drop --resume")
         records = [EpisodeRecord(**r) for r in doc["records"]]
-        learner = learner_from_policy(checked, doc["policy"], rng)
+        saved = learner_from_policy(checked, doc["policy"], rng)
+        learner.table, learner.procedural, learner.memory = saved.table, saved.procedural, saved.memory
         if doc.get("done"):
             return doc
-    interp = interpreter_for(checked, plant, learner, params=params, observers=observers)
+    interp = interpreter_for(checked, plant, learner, params=params, observers=observers,
+                             explore=explore, learning=learning)
     scenes_all = tuple(checked.robot.scenes) if checked.robot else ()
     qpolicy = interp.policies.get(plan.program)
     for episode in range(len(records), plan.episodes):
@@ -222,7 +230,7 @@ def run_trial(
         reseed(interp, learner, plan, episode)
         ep = interp.run_episode(plan.program, episode=episode, scene=scene, seed=seed,
                                 only=stage.only or None)
-        if learner.procedural is not None:
+        if learner.procedural is not None and learning:
             learner.procedural.fit()
         rec = record_of(ep, stage_index)
         records.append(rec)
@@ -230,7 +238,7 @@ def run_trial(
             save_trial(checkpoint, trial_doc(plan, learner, records, done=False))
         if on_episode is not None:
             on_episode(rec)
-    greedy = greedy_runs(checked, plan, plant, learner, params=params)
+    greedy = greedy_runs_of(checked, plan, plant, learner, params=params) if greedy_runs else []
     doc = trial_doc(plan, learner, records, done=True, greedy=greedy)
     if checkpoint is not None:
         save_trial(checkpoint, doc)
@@ -243,7 +251,7 @@ def record_of(ep: EpisodeResult, stage: int) -> EpisodeRecord:
                          len(top), ep.result.ticks, float(top[-1].time) if top else 0.0, ep.message)
 
 
-def greedy_runs(checked: CheckedProgram, plan: Plan, plant: Plant, learner: Learner, *,
+def greedy_runs_of(checked: CheckedProgram, plan: Plan, plant: Plant, learner: Learner, *,
                 params: RunParams | None = None) -> list[dict[str, Any]]:
     """The learned policy without exploration or learning, once per scene of the last stage."""
     if not plan.stages:

@@ -1,0 +1,244 @@
+"""run a program or experiment on a robot (MuJoCo by default), learning where it learns, recorded to Rerun"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import socket
+import sys
+from pathlib import Path
+from typing import Any
+
+from cbl.errors import CblUsageError
+from cbl.runtime.observer import Observer
+
+DEFAULT_VIEWER = ("127.0.0.1", 9876)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", help="a .cbl file")
+    what = p.add_mutually_exclusive_group()
+    what.add_argument("--experiment", metavar="NAME", help="run one trial of this experiment")
+    what.add_argument("--program", metavar="NAME", help="run this program over --episodes")
+    p.add_argument("--episodes", type=int, metavar="N",
+                   help="episodes (default: the experiment's, or 5 for a program)")
+    p.add_argument("--scene", action="append", metavar="NAME",
+                   help="scene(s) to draw episodes from (repeatable; default: the stage's, or all)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--trial", type=int, default=0, help="which trial of the experiment (seeds it)")
+    p.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic", "planar"),
+                   help="mujoco: full physics (default); kinematic: the light model of docs/kinematic.md")
+    p.add_argument("--physics-hz", type=float, metavar="HZ", help="MuJoCo physics rate (default 500)")
+    p.add_argument("--control-hz", type=float, metavar="HZ", help="control rate (default 100)")
+    p.add_argument("--policy", metavar="FILE", help="start from a learned policy (policy.json)")
+    p.add_argument("--greedy", action="store_true", help="no exploration and no learning")
+    p.add_argument("--save-policy", metavar="FILE", help="save the learned policy after every episode")
+    p.add_argument("--progress", metavar="FILE",
+                   help="where progress is saved after every episode (default: NAME.progress.json)")
+    p.add_argument("--resume", action="store_true", help="continue from the saved progress")
+    p.add_argument("--summary", metavar="FILE", help="write a per-episode JSON summary")
+    rec = p.add_mutually_exclusive_group()
+    rec.add_argument("--record", metavar="FILE.rrd", help="record to this file")
+    rec.add_argument("--spawn", action="store_true", help="start the Rerun viewer and stream to it")
+    rec.add_argument("--connect", metavar="URL", help="stream to a running viewer (rerun+http://...)")
+    rec.add_argument("--no-record", action="store_true", help="record nothing")
+    p.add_argument("--record-every", type=int, default=2, metavar="N",
+                   help="record every N-th control tick (default 2)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from cbl.lang.load import load_program
+
+    for flag in ("episodes", "record_every"):
+        v = getattr(args, flag)
+        if v is not None and v < 1:
+            raise CblUsageError(f"--{flag.replace('_', '-')} must be at least 1, not {v}")
+    checked = load_program(args.file)
+    if checked.robot is None:
+        raise CblUsageError(f"{args.file} names no robot: nothing to run it on")
+    plan, name = _plan(checked, args)
+    from cbl.learn.store import load_policy, save_policy
+    from cbl.learn.trial import interpreter_for, learner_from_policy, new_learner, run_trial
+    from cbl.plants import make_plant
+
+    import numpy as np
+
+    rng = np.random.default_rng([plan.seed, plan.trial])
+    learner = (learner_from_policy(checked, load_policy(args.policy), rng) if args.policy
+               else new_learner(checked, plan.program, rng))
+    if learner.program.name != plan.program:
+        raise CblUsageError(f"--policy is for program '{learner.program.name}', not '{plan.program}'")
+    options: dict[str, Any] = {}
+    if args.physics_hz and args.plant == "mujoco":
+        options["physics_hz"] = args.physics_hz
+    if args.control_hz and args.plant == "mujoco":
+        options["control_hz"] = args.control_hz
+    plant = make_plant(args.plant, checked.robot, **options)
+    observers = []
+    recorder = _recorder(args, checked, plan.program, plant, name, learner)
+    if recorder is not None:
+        observers.append(recorder)
+    collect = _Collect()
+    observers.append(collect)
+    progress = Path(args.progress or f"{name}.progress.json")
+    if args.resume and not progress.exists():
+        raise CblUsageError(f"--resume: no saved progress at {progress}")
+    if not args.resume and progress.exists():
+        progress.unlink()
+    bar = _Bar(plan.episodes, name)
+
+    def on_episode(rec) -> None:
+        if args.save_policy:
+            save_policy(args.save_policy, learner.to_policy(plan, rec.episode + 1))
+        bar.advance(rec)
+
+    try:
+        with bar:
+            doc = run_trial(checked, plan, plant, checkpoint=progress, resume=args.resume,
+                            observers=tuple(observers), on_episode=on_episode, learner=learner,
+                            explore=not args.greedy, learning=not args.greedy, greedy_runs=False)
+    finally:
+        if recorder is not None:
+            recorder.close()
+    records = doc["records"]
+    goals = sum(r["goal"] for r in records)
+    rpt = [r["reward"] / r["transitions"] if r["transitions"] else 0.0 for r in records]
+    print(f"{name}: {len(records)} episodes on {args.plant}, goal reached in {goals}; "
+          f"mean reward per transition {sum(rpt) / max(1, len(rpt)):.3f}"
+          f" (last 10: {sum(rpt[-10:]) / max(1, len(rpt[-10:])):.3f})")
+    if args.summary:
+        Path(args.summary).write_text(json.dumps(collect.summary(records), indent=2) + "\n",
+                                      encoding="utf-8")
+        print(f"summary: {args.summary}")
+    if args.save_policy:
+        print(f"policy: {args.save_policy}")
+    print(f"progress: {progress}")
+    if recorder is not None:
+        print(f"recording: {recorder.describe()}")
+    return 0
+
+
+def _plan(checked, args):
+    from cbl.lang.checked import StageDef
+    from cbl.learn.trial import Plan, plan_of
+
+    if args.program is None and (args.experiment or checked.experiments):
+        name = args.experiment or next(iter(checked.experiments))
+        if name not in checked.experiments:
+            from cbl.errors import did_you_mean
+
+            raise CblUsageError(f"unknown experiment '{name}'{did_you_mean(name, list(checked.experiments))}")
+        plan = plan_of(checked.experiments[name], seed=args.seed, trial=args.trial,
+                       episodes=args.episodes)
+        if args.scene:
+            _check_scenes(checked, args.scene)
+            plan = Plan(plan.program, tuple(StageDef(s.episodes, tuple(args.scene), s.only)
+                                            for s in plan.stages), plan.seed, plan.trial, name)
+        return plan, name
+    name = args.program or (list(checked.programs)[-1] if checked.programs else None)
+    if name is None:
+        raise CblUsageError(f"{args.file} declares no program")
+    if name not in checked.programs:
+        from cbl.errors import did_you_mean
+
+        raise CblUsageError(f"unknown program '{name}'{did_you_mean(name, list(checked.programs))}")
+    scenes = tuple(args.scene or ())
+    _check_scenes(checked, scenes)
+    return Plan(name, (StageDef(args.episodes or 5, scenes, ()),), args.seed, args.trial, name), name
+
+
+def _check_scenes(checked, scenes) -> None:
+    from cbl.errors import did_you_mean
+
+    known = list(checked.robot.scenes)
+    for s in scenes:
+        if s not in known:
+            raise CblUsageError(f"unknown scene '{s}'{did_you_mean(s, known)}")
+
+
+def _viewer_listening() -> bool:
+    try:
+        with socket.create_connection(DEFAULT_VIEWER, timeout=0.2):
+            return True
+    except OSError:
+        return False
+
+
+def _recorder(args, checked, program, plant, name, learner):
+    if args.no_record:
+        return None
+    if args.connect:
+        target = args.connect
+    elif args.spawn:
+        target = "spawn"
+    elif args.record:
+        target = args.record
+    elif _viewer_listening():
+        target = "rerun+http://%s:%d/proxy" % DEFAULT_VIEWER
+    else:
+        target = f"{name}.rrd"
+    from cbl.record import Recorder
+
+    kw: dict[str, Any] = {}
+    if learner.table is not None:
+        actions = [a.text for a in learner.program.actions]
+        kw["q_values"] = lambda s: list(zip(actions, learner.table.values(s).tolist()))
+    if learner.procedural is not None:
+        kw["tree_text"] = lambda: "\n\n".join(
+            learner.procedural.describe(k) for k in learner.procedural.models)
+    return Recorder(target, checked=checked, program=program, plant=plant,
+                    every=args.record_every, **kw)
+
+
+class _Collect(Observer):
+    """Keeps what --summary reports of each episode."""
+
+    def __init__(self) -> None:
+        self.episodes: list[dict[str, Any]] = []
+
+    def on_episode_end(self, result, context) -> None:
+        self.episodes.append({
+            "episode": result.episode, "scene": result.scene, "seed": result.seed,
+            "goal": result.goal, "outcome": result.result.outcome, "reward": result.reward,
+            "context": dict(context), "message": result.message,
+            "transitions": [
+                {"program": t.program, "depth": t.depth, "state": list(t.state),
+                 "action": t.action_text, "binding": [list(b) for b in t.binding],
+                 "next_state": list(t.next_state), "reward": t.reward, "ticks": t.ticks,
+                 "reason": t.reason}
+                for t in result.result.transitions],
+        })
+
+    def summary(self, records) -> dict[str, Any]:
+        return {"episodes": self.episodes}
+
+
+class _Bar:
+    """A rich progress bar over episodes with the running reward."""
+
+    def __init__(self, total: int, label: str):
+        self.total, self.label = total, label
+        self.goals = 0
+        self.rpt: list[float] = []
+
+    def __enter__(self):
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self.p = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                          TimeElapsedColumn(), TextColumn("{task.fields[info]}"),
+                          console=Console(file=sys.stderr))
+        self.p.__enter__()
+        self.task = self.p.add_task(self.label, total=self.total, info="")
+        return self
+
+    def advance(self, rec) -> None:
+        self.goals += bool(rec.goal)
+        self.rpt.append(rec.reward_per_transition)
+        last = self.rpt[-10:]
+        self.p.update(self.task, advance=1,
+                      info=f"{rec.scene}: {'goal' if rec.goal else 'no goal'}  "
+                           f"reward/transition (last 10) {sum(last) / len(last):.3f}")
+
+    def __exit__(self, *exc: object) -> None:
+        self.p.__exit__(*exc)
