@@ -53,7 +53,8 @@ class ActionChoices:
         for pairs in itertools.product(*(_pairs(p, robot) for p in prims)):
             values.append(tuple(r for p, pair in zip(prims, pairs)
                                 for r, slot in zip(pair, (p.sensor, p.effector)) if not slot.bound))
-            labels.append(" <| ".join(f"{p.potential}({s}, {e})" for p, (s, e) in zip(prims, pairs)))
+            labels.append(" <| ".join(f"{p.potential}({s}, {e})"
+                                      for p, (s, e) in zip(prims, pairs)))
         return cls(slots, tuple(values), tuple(labels))
 
     def __len__(self) -> int:
@@ -68,8 +69,8 @@ class ActionChoices:
     def index(self, binding: Mapping[str, str]) -> int:
         keys = [s.key for s in self.slots]
         if not isinstance(binding, Mapping) or sorted(binding) != sorted(keys):
-            raise CblRuntimeError(
-                f"a binding of this action maps exactly {', '.join(keys) or 'no slot'}; got {binding!r}")
+            raise CblRuntimeError(f"a binding of this action maps exactly "
+                                  f"{', '.join(keys) or 'no slot'}; got {binding!r}")
         want = tuple(binding[k] for k in keys)
         try:
             return self.values.index(want)

@@ -195,8 +195,9 @@ class ProceduralPolicy:
     def _model(self, action_key: str) -> ActionModel:
         m = self.models.get(action_key)
         if m is None:
+            hint = did_you_mean(action_key, list(self.models))
             raise CblRuntimeError(f"no procedural choices registered for '{action_key}' "
-                                  f"(call choices() first){did_you_mean(action_key, list(self.models))}")
+                                  f"(call choices() first){hint}")
         return m
 
 
@@ -208,7 +209,8 @@ def _label(m: ActionModel, leaf: int) -> ViewLeaf:
 
 def _leaf_summary(m: ActionModel, leaf: int, labels: tuple[str, ...]) -> str:
     c = m.counts[leaf]
-    tried = [f"{labels[i]}: {int(c[i, 0])} ok, {int(c[i, 1])} failed" for i in range(len(labels)) if c[i].any()]
+    tried = [f"{labels[i]}: {int(c[i, 0])} ok, {int(c[i, 1])} failed"
+             for i in range(len(labels)) if c[i].any()]
     rest = len(labels) - len(tried)
     return "; ".join(tried + [f"{rest} binding(s) untried, in a seeded random order"] * bool(rest))
 
@@ -218,7 +220,8 @@ def check_tree_params(params: Mapping[str, Any]) -> dict[str, Any]:
     out = {}
     for k, v in params.items():
         if k not in TREE_PARAMS:
-            raise CblTypeError(f"unknown decision-tree parameter '{k}'{did_you_mean(k, list(TREE_PARAMS))}")
+            hint = did_you_mean(k, list(TREE_PARAMS))
+            raise CblTypeError(f"unknown decision-tree parameter '{k}'{hint}")
         kind, low = TREE_PARAMS[k]
         ok = isinstance(v, (int, float)) and not isinstance(v, bool) and v >= low
         if kind is int:

@@ -71,7 +71,8 @@ def validate_procedural(d: Any, where: str = "procedural") -> dict[str, Any]:
         raise jc.fail(f"{where}.params", e.message) from None
     seed = jc.integer(jc.key(d, "seed", where), f"{where}.seed", 0)
     actions = jc.obj(jc.key(d, "actions", where), f"{where}.actions")
-    models = {k: _model_from_json(a, len(columns), f"{where}.actions.{k}") for k, a in actions.items()}
+    models = {k: _model_from_json(a, len(columns), f"{where}.actions.{k}")
+              for k, a in actions.items()}
     return {"features": features, "columns": columns, "params": params, "seed": seed,
             "models": models}
 
@@ -114,7 +115,8 @@ def _model_from_json(a: Any, n_cols: int, where: str) -> ActionModel:
         ct = compile_tree(tree, f"{where}.tree")
         if len(ct.columns) != n_cols or not all(
                 isinstance(v, int) and not isinstance(v, bool) and 0 <= v < n for v in ct.classes):
-            raise jc.fail(f"{where}.tree", "must classify the policy's columns into binding indices")
+            raise jc.fail(f"{where}.tree",
+                          "must classify the policy's columns into binding indices")
     return ActionModel(c, x, binding, success, tree, fitted)
 
 

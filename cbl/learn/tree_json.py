@@ -46,7 +46,8 @@ class CompiledTree:
         """The leaf id each row of X reaches."""
         X32 = np.atleast_2d(np.asarray(X, dtype=np.float64)).astype(np.float32)
         if X32.shape[1] != len(self.columns):
-            raise CblRuntimeError(f"the tree expects {len(self.columns)} columns, not {X32.shape[1]}")
+            raise CblRuntimeError(
+                f"the tree expects {len(self.columns)} columns, not {X32.shape[1]}")
         node = np.zeros(len(X32), dtype=np.intp)
         for _ in range(len(self.left)):  # children follow parents, so depth < node count
             rows = np.flatnonzero(self.left[node] != LEAF)
@@ -92,19 +93,17 @@ def compile_tree(d: Any, where: str = "tree") -> CompiledTree:
     columns = tuple(jc.strings(jc.key(d, "columns", where), f"{where}.columns"))
     classes = tuple(jc.lst(jc.key(d, "classes", where), f"{where}.classes"))
     if not classes or not all(isinstance(c, (bool, int, str)) for c in classes):
-        raise jc.fail(f"{where}.classes", "must be a non-empty list of booleans, integers or strings")
+        raise jc.fail(f"{where}.classes",
+                      "must be a non-empty list of booleans, integers or strings")
     left = _ints(d, "left", where)
     n = len(left)
     if n == 0:
         raise jc.fail(f"{where}.left", "a tree has at least one node")
     right = _ints(d, "right", where, n)
     feature = _ints(d, "feature", where, n)
-    threshold = np.array([_threshold_in(x, f"{where}.threshold[{i}]") for i, x in
-                          enumerate(jc.lst(jc.key(d, "threshold", where), f"{where}.threshold", n))])
-    missing = [jc.boolean(m, f"{where}.missing_left[{i}]")
-               for i, m in enumerate(jc.lst(jc.key(d, "missing_left", where), f"{where}.missing_left", n))]
-    rows = jc.lst(jc.key(d, "value", where), f"{where}.value", n)
-    value = np.array([jc.numbers(r, f"{where}.value[{i}]", len(classes)) for i, r in enumerate(rows)])
+    threshold = np.array([_threshold_in(x, w) for x, w in _items(d, "threshold", where, n)])
+    missing = [jc.boolean(m, w) for m, w in _items(d, "missing_left", where, n)]
+    value = np.array([jc.numbers(r, w, len(classes)) for r, w in _items(d, "value", where, n)])
     samples = np.array(jc.numbers(jc.key(d, "samples", where), f"{where}.samples", n))
     if (value < 0).any() or (samples < 0).any():
         raise jc.fail(where, "class values and sample counts cannot be negative")
@@ -126,8 +125,13 @@ def _threshold_in(x: Any, where: str) -> float:
 
 def _ints(d: dict[str, Any], name: str, where: str, n: int | None = None) -> np.ndarray:
     w = f"{where}.{name}"
-    return np.array([jc.integer(v, f"{w}[{i}]") for i, v in enumerate(jc.lst(jc.key(d, name, where), w, n))],
-                    dtype=np.intp)
+    return np.array([jc.integer(v, w) for v, w in _items(d, name, where, n)], dtype=np.intp)
+
+
+def _items(d: dict[str, Any], name: str, where: str, n: int | None) -> list[tuple[Any, str]]:
+    """The items of list ``d[name]`` (of length n), each with its key path."""
+    w = f"{where}.{name}"
+    return [(v, f"{w}[{i}]") for i, v in enumerate(jc.lst(jc.key(d, name, where), w, n))]
 
 
 def _check_structure(left: np.ndarray, right: np.ndarray, feature: np.ndarray, n_cols: int,

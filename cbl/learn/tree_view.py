@@ -68,5 +68,7 @@ def render(node: ViewNode, encoder: FeatureEncoder, labels: Sequence[str],
 
 def leaf_text(leaf: ViewLeaf, labels: Sequence[str]) -> str:
     names = " | ".join(labels[i] for i in leaf.best)
-    p = f"{leaf.p_high:.2f}" if leaf.p_low == leaf.p_high else f"{leaf.p_low:.2f}..{leaf.p_high:.2f}"
+    p = f"{leaf.p_high:.2f}"
+    if leaf.p_low != leaf.p_high:
+        p = f"{leaf.p_low:.2f}..{p}"
     return f"{names} (p={p}, n={leaf.n})"
