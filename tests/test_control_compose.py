@@ -172,16 +172,23 @@ def test_without_damping_a_vanishing_gradient_would_blow_up():
     assert np.linalg.norm(exact.dtau) > 1e8  # what the damping is there to prevent
 
 
-def test_step_is_capped_at_max_step_in_the_same_direction():
+def test_the_cap_keeps_the_superiors_step_and_shortens_the_inferiors():
     plant, prims = singular_plant(1.0)
-    free = Composite(prims, max_step=np.inf)
     for p in prims:
         p.evaluate()
-    d = free.compose().copy()
-    capped = Composite(prims, max_step=0.01)
-    c = capped.compose()
-    assert np.isclose(np.linalg.norm(c), 0.01)
-    assert np.allclose(c / 0.01, d / np.linalg.norm(d))
+    top = Composite(prims[2:], max_step=np.inf).compose().copy()
+    full = Composite(prims, max_step=np.inf).compose().copy()
+    # a cap below the superior's own step: its direction, at the cap; nothing else
+    small = Composite(prims, max_step=0.5 * np.linalg.norm(top)).compose()
+    assert np.allclose(small, 0.5 * top)
+    # a cap between the superior's step and the whole: the superior's step is all there
+    cap = 0.5 * (np.linalg.norm(top) + np.linalg.norm(full))
+    mid = Composite(prims, max_step=cap).compose()
+    assert np.isclose(np.linalg.norm(mid), cap)
+    g = prims[2].grad
+    assert np.isclose(g @ mid, g @ top)  # the superior's progress is untouched
+    # no cap reached: the whole law
+    assert np.allclose(Composite(prims, max_step=10 * np.linalg.norm(full)).compose(), full)
 
 
 def test_transpose_law_uses_J_transpose_phi():

@@ -7,8 +7,13 @@ Over the union of the primitives' motor variables, from the highest priority dow
 where N_{k..i} = I - J_S# J_S is the nullspace projector of the stacked Jacobians J_S of all
 superiors, each J (1 x n, the potential's gradient) embedded into the union's columns. Law
 ``transpose`` uses J^T phi in place of J# phi (the authors' default; unlike the pseudo-inverse
-its step depends on the potential's units, so its gain needs tuning per potential). The step is
-then capped at ``max_step`` (Euclidean norm per tick) and sent with ``plant.apply``.
+its step depends on the potential's units, so its gain needs tuning per potential).
+
+The step is capped at ``max_step`` (Euclidean norm per tick) by priority: terms are added from
+the highest down, and the first that would cross the cap is shortened to end on it, with the
+lower ones dropped for that tick. So an inferior never slows a superior (capping the sum would:
+a touch that closes the hand at full speed would shorten the reach's step), and the superior's
+direction is kept. The result goes to ``plant.apply``.
 
 The stacked projector is built one superior at a time (Gram-Schmidt): with h = N g,
 N <- N - h h^T / (g N g^T), which is exactly I - J_S# J_S for linearly independent rows, costs
@@ -22,6 +27,12 @@ O(n^2) per level and needs no SVD. Damping (see :mod:`cbl.control.linalg`), scal
   is damped the same way in the projector update, so N stays finite with eigenvalues in [0, 1].
 
 Undefined primitives (no reference) contribute nothing and constrain nothing.
+
+A known property of the gradient form: a 1 x n J leaves its controller a nullspace of rank
+n - 1, which is first-order only. An inferior on the *same* joints (posture <| reach on one
+arm) moves along the superior's level set and costs it a residual error that shrinks with
+``max_step`` (about 2 cm at the default on the planar arm). Inferiors on other joints (the
+paper's touch(f, hand) <| reach(x, arm)) cost it nothing.
 """
 
 from __future__ import annotations
@@ -108,13 +119,9 @@ class Composite:
             gg = float(grad @ grad)
             eps2 = (self.damping * phi) ** 2
             w = phi / max(gg, eps2, _TINY) if pinv else phi
-            if N is None:
-                v = g
-            else:
-                v = np.matmul(N, g, out=h)
-            np.multiply(v, w, out=tmp)
-            np.add(dtau, tmp, out=dtau)
-            if i == 0:
+            v = g if N is None else np.matmul(N, g, out=h)
+            np.multiply(v, -self.gain * w, out=tmp)
+            if not self._add(dtau, tmp) or i == 0:
                 break
             c = gg if N is None else float(g @ v)
             wn = 1.0 / max(c, self.rank_tol * self.rank_tol * gg, eps2, _TINY)
@@ -124,15 +131,23 @@ class Composite:
                 N = np.subtract(self._I, outer, out=self._N)
             else:
                 np.subtract(N, outer, out=N)
-        return self._finish(dtau)
+        return dtau
 
-    def _finish(self, dtau: np.ndarray) -> np.ndarray:
-        np.multiply(dtau, -self.gain, out=dtau)
-        norm = float(np.sqrt(dtau @ dtau))
-        if not np.isfinite(norm):
+    def _add(self, dtau: np.ndarray, term: np.ndarray) -> bool:
+        """dtau += term within the step cap; False once the cap is reached (the term was
+        shortened to fit, and lower priorities get nothing)."""
+        tt = float(term @ term)
+        if not np.isfinite(tt):
             raise CblRuntimeError(
                 "controller " + " <| ".join(p.text for p in self.primitives)
                 + " computed a non-finite step (a plant signal or Jacobian is not finite)")
-        if norm > self.max_step:
-            np.multiply(dtau, self.max_step / norm, out=dtau)
-        return dtau
+        dt = float(dtau @ term)
+        room = self.max_step * self.max_step - float(dtau @ dtau)
+        if tt + 2.0 * dt <= room:
+            np.add(dtau, term, out=dtau)
+            return True
+        # the largest a in [0, 1] with |dtau + a term| = max_step
+        a = (-dt + np.sqrt(max(dt * dt + tt * room, 0.0))) / tt
+        np.multiply(term, a, out=term)
+        np.add(dtau, term, out=dtau)
+        return False
