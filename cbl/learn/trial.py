@@ -111,6 +111,8 @@ class Learner:
     memory: dict[str, SampleMemory] = field(default_factory=dict)
 
     def to_policy(self, plan: Plan, episodes: int, **meta: Any) -> dict[str, Any]:
+        if self.procedural is not None:
+            meta.setdefault("robot", self.procedural.robot.name)
         return make_policy(
             program=self.program.name, file_hash=plan.file_hash, seed=plan.seed, episodes=episodes,
             qtable=self.table.to_json() if self.table else None,

@@ -1,0 +1,84 @@
+"""ask a learned procedural policy which resources it binds in a context"""
+
+from __future__ import annotations
+
+import argparse
+
+from cbl.errors import CblUsageError, did_you_mean
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("policy", help="a policy.json written by cbl learn or cbl run --save-policy")
+    p.add_argument("action", help="an abstract action as learned (e.g. 'reach', or "
+                                  "'touch(f, hand) <| reach(x, arm)')")
+    p.add_argument("context", nargs="*", metavar="FEATURE=VALUE",
+                   help="context features: position=0.5,-0.3,0.8 velocity=0,0.2,0 volume=0.0005 locale=left")
+    p.add_argument("--robot", help="the robot (a name or a robot folder) the policy was learned on (default: from the policy)")
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from cbl.learn.procedural import ProceduralPolicy
+    from cbl.learn.store import load_policy
+    from cbl.robot import robot_by_name
+
+    policy = load_policy(args.policy)
+    if not policy.get("procedural"):
+        raise CblUsageError(f"{args.policy} holds no procedural policy")
+    from pathlib import Path
+
+    from cbl.robot import load_robot
+
+    name = args.robot or policy["meta"].get("robot", "dexter")
+    robot = load_robot(name) if Path(name).is_dir() else robot_by_name(name, near=Path.cwd())
+    proc = ProceduralPolicy.from_json(policy["procedural"], robot, np.random.default_rng(0))
+    key = _action_key(args.action, list(proc.models))
+    context = _context(args.context, proc.features, robot)
+    scores = proc.scores(key, context)
+    if not scores:
+        raise CblUsageError(f"no binding of '{key}' is possible")
+    binding, p = scores[0]
+    for slot, resource in binding.items():
+        print(f"{slot}={resource}")
+    return 0
+
+
+def _action_key(name: str, keys: list[str]) -> str:
+    if name in keys:
+        return name
+    single = [k for k in keys if k.startswith(f"{name}(") and "<|" not in k]
+    if len(single) == 1:
+        return single[0]
+    having = [k for k in keys if f"{name}(" in k]
+    if len(having) == 1:
+        return having[0]
+    if having:
+        raise CblUsageError(f"'{name}' occurs in several learned actions; name one: "
+                            + "; ".join(having))
+    raise CblUsageError(f"no learned action '{name}'{did_you_mean(name, keys)}"
+                        + ("" if keys else " (the policy has none)"))
+
+
+def _context(items: list[str], features: tuple[str, ...], robot) -> dict[str, object]:
+    ctx: dict[str, object] = {f: None for f in features}
+    for item in items:
+        k, eq, v = item.partition("=")
+        if not eq or not k:
+            raise CblUsageError(f"context '{item}': write FEATURE=VALUE")
+        if k not in features:
+            raise CblUsageError(f"unknown context feature '{k}'{did_you_mean(k, list(features))}")
+        f = robot.features[k]
+        if f.kind == "discrete":
+            if v not in f.values:
+                raise CblUsageError(f"{k}={v}: '{k}' is one of {', '.join(f.values)}")
+            ctx[k] = v
+        else:
+            try:
+                nums = [float(x) for x in v.split(",")]
+            except ValueError:
+                raise CblUsageError(f"{k}={v}: '{k}' takes {f.dim} number(s) separated by commas") from None
+            if len(nums) != f.dim:
+                raise CblUsageError(f"{k}={v}: '{k}' takes {f.dim} number(s), not {len(nums)}")
+            ctx[k] = nums
+    return ctx
