@@ -95,7 +95,7 @@ class ProceduralPolicy:
         self.robot = robot
         self.rng = rng
         self.params = check_tree_params(tree_params)
-        self.seed = int(rng.integers(2**31 - 1))  # the trees' random_state: refits repeat
+        self.seed: int | None = None  # the trees' random_state, drawn at the first fit
         self.models: dict[str, ActionModel] = {}
 
     @property
@@ -162,6 +162,8 @@ class ProceduralPolicy:
         from sklearn.tree import DecisionTreeClassifier  # only here: checking never pays for it
 
         rows = [k for k, ok in enumerate(m.success) if ok]
+        if self.seed is None:  # drawn once, so every refit (also after loading) repeats
+            self.seed = int(self.rng.integers(2**31 - 1))
         clf = DecisionTreeClassifier(criterion="entropy", random_state=self.seed, **self.params)
         clf.fit(np.array([m.x[k] for k in rows]), np.array([m.binding[k] for k in rows]))
         return export_tree(clf, self.encoder.columns)

@@ -2,7 +2,8 @@
 
 ::
 
-    {"kind": "procedural-tree", "features": [...], "columns": [...], "seed": N, "params": {...},
+    {"kind": "procedural-tree", "features": [...], "columns": [...], "seed": N or null,
+     "params": {...},
      "actions": {KEY: {"slots": [{"key": "reach.effector", "candidates": [...]}, ...],
                        "bindings": [["x_sat", "arm_left"], ...], "labels": [...],
                        "data": {"binding": [i, ...], "success": [true, ...], "x": [[...], ...]},
@@ -69,7 +70,8 @@ def validate_procedural(d: Any, where: str = "procedural") -> dict[str, Any]:
         params = check_tree_params(jc.obj(jc.key(d, "params", where), f"{where}.params"))
     except CblError as e:
         raise jc.fail(f"{where}.params", e.message) from None
-    seed = jc.integer(jc.key(d, "seed", where), f"{where}.seed", 0)
+    seed = jc.key(d, "seed", where)
+    seed = None if seed is None else jc.integer(seed, f"{where}.seed", 0)
     actions = jc.obj(jc.key(d, "actions", where), f"{where}.actions")
     models = {k: _model_from_json(a, len(columns), f"{where}.actions.{k}")
               for k, a in actions.items()}

@@ -124,7 +124,6 @@ def _threshold_in(x: Any, where: str) -> float:
 
 
 def _ints(d: dict[str, Any], name: str, where: str, n: int | None = None) -> np.ndarray:
-    w = f"{where}.{name}"
     return np.array([jc.integer(v, w) for v, w in _items(d, name, where, n)], dtype=np.intp)
 
 
