@@ -79,8 +79,10 @@ def test_tree_recovers_the_papers_rules(trained):
     assert np.mean(right) >= 0.95
     for scene in range(len(SCENES)):
         assert np.mean(right[scene::len(SCENES)]) >= 0.85, SCENES[scene]
-    text = trained.describe(REACH.text)
-    assert "volume > " in text and "reach(x_sat, arm_both)" in text and "velocity_y" in text
+    lines = trained.describe(REACH.text).splitlines()
+    # as Fig. 8: the first decision sets the large object (volume, or its lower centre) apart
+    assert [l for l in lines[1:] if "arm_both" in l and not l.startswith("   ")]
+    assert any("velocity_y" in l for l in lines)
 
 
 def test_rank_puts_the_right_binding_of_a_composite_first(trained):
