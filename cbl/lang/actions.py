@@ -101,7 +101,7 @@ def _program_ref(ref: ast.Ref, scope: Scope, problems: Problems) -> ActionDef | 
     if name in scope.potentials:
         pot = scope.potentials[name]
         problems.add(f"'{name}' is a potential; list it as a call such as {name}({pot.cit}, "
-                     f"{pot.cot})", ref.span)
+                     f"{pot.cot}), with no space before '('", ref.span)
     else:
         problems.add(f"unknown program '{name}'{did_you_mean(name, list(scope.programs))}",
                      ref.span)
