@@ -223,3 +223,39 @@ def test_bad_options_and_non_finite_steps_are_errors():
     plant.q[:] = np.nan
     with pytest.raises(CblRuntimeError, match=r"p0\(s, e\).*non-finite"):
         Composite(prims).tick(plant)
+
+
+class _PresetPlant(MapPlant):
+    """Signals fixed in advance (no allocation of its own per call)."""
+
+    def signal(self, sensor):
+        return self.fixed[sensor]
+
+    def signal_jacobian(self, sensor, effector):
+        return self.fixed_jac[sensor]
+
+
+def test_a_tick_allocates_no_arrays():
+    import tracemalloc
+
+    n = 30
+    rng = np.random.default_rng(0)
+    robot = make_robot("m", {"s": "x", "t": "x", "u": "x"}, ["a", "b", "c"])
+    effs = {"a": range(0, 20), "b": range(10, 30), "c": range(0, 30)}
+    plant = _PresetPlant(robot, n, effs, {})
+    plant.fixed = {s: rng.normal(size=3) * 0.01 for s in "stu"}
+    plant.fixed_jac = {"s": rng.normal(size=(3, 20)), "t": rng.normal(size=(3, 20)),
+                       "u": rng.normal(size=(3, 30))}
+    prims = [Primitive(zero_ref(f"p{s}"), s, e, plant) for s, e in zip("stu", "abc")]
+    comp = Composite(prims, max_step=np.inf)
+    comp.tick(plant)
+    assert np.any(comp.dtau)
+    tracemalloc.start()
+    base = tracemalloc.get_traced_memory()[0]
+    tracemalloc.reset_peak()
+    for _ in range(200):
+        comp.tick(plant)
+    current, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    # one n-vector is 240 bytes of data; an n x n temporary would be 7200
+    assert current - base < 200 and peak - base < 2000

@@ -16,8 +16,9 @@ a touch that closes the hand at full speed would shorten the reach's step), and 
 direction is kept. The result goes to ``plant.apply``.
 
 The stacked projector is built one superior at a time (Gram-Schmidt): with h = N g,
-N <- N - h h^T / (g N g^T), which is exactly I - J_S# J_S for linearly independent rows, costs
-O(n^2) per level and needs no SVD. Damping (see :mod:`cbl.control.linalg`), scale-free:
+N <- N - h h^T / (g N g^T), which is exactly I - J_S# J_S for linearly independent rows. It is
+kept implicit, N = I - sum_j w_j h_j h_j^T, so applying it costs O(n) per superior, with no
+n x n matrix and no SVD. Damping (see :mod:`cbl.control.linalg`), scale-free:
 
 - a gradient counts as singular when |J| < damping * phi, i.e. where the exact step phi/|J|
   would exceed 1/damping motor units (near a kinematic singularity |J| -> 0 while phi does not;
@@ -37,6 +38,7 @@ paper's touch(f, hand) <| reach(x, arm)) cost it nothing.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
@@ -68,7 +70,7 @@ class Composite:
         if law not in LAWS:
             raise CblRuntimeError(f"unknown control law '{law}'{did_you_mean(law, LAWS)}")
         for name, v in (("gain", gain), ("damping", damping), ("rank_tol", rank_tol)):
-            if not (np.isfinite(v) and v >= 0):
+            if not (math.isfinite(v) and v >= 0):
                 raise CblRuntimeError(f"composite: {name} must be a finite number >= 0, not {v}")
         if not max_step > 0:  # inf: no cap
             raise CblRuntimeError(f"composite: max_step must be > 0, not {max_step}")
@@ -79,11 +81,11 @@ class Composite:
         n, m = self.union.size, len(self.primitives)
         self._G = np.zeros((m, n))
         self._rows = [self._row(i, p) for i, p in enumerate(self.primitives)]
-        self._N = np.zeros((n, n))
-        self._I = np.eye(n)
-        self._outer = np.zeros((n, n))
-        self._h = np.zeros(n)
+        self._H = np.zeros((m, n))  # h_j = N_{<j} g_j of the superiors so far
+        self._hs: list[np.ndarray] = [self._H[0]] * m
+        self._ws = [0.0] * m  # and their weights w_j
         self._tmp = np.zeros(n)
+        self._term = np.zeros(n)
         self.dtau = np.zeros(n)
 
     def _row(self, i: int, p: Primitive) -> tuple[np.ndarray, np.ndarray, slice | np.ndarray | None]:
@@ -104,10 +106,10 @@ class Composite:
 
     def compose(self) -> np.ndarray:
         """dtau from the primitives' current phi and grad (no plant access)."""
-        dtau, h, tmp, outer = self.dtau, self._h, self._tmp, self._outer
-        dtau.fill(0.0)
-        pinv = self.law == "pinv"
-        N = None  # the identity, until a superior constrains the rest
+        dtau, tmp, term, hs, ws = self.dtau, self._tmp, self._term, self._hs, self._ws
+        pinv, gain, cap2 = self.law == "pinv", self.gain, self.max_step * self.max_step
+        k = 0  # superiors so far: N = I - sum_{j<k} ws[j] hs[j] hs[j]^T
+        norm2 = 0.0  # |dtau|^2
         for i in range(len(self.primitives) - 1, -1, -1):
             p = self.primitives[i]
             if not p.defined:
@@ -118,36 +120,59 @@ class Composite:
             phi = p.phi
             gg = float(grad @ grad)
             eps2 = (self.damping * phi) ** 2
-            w = phi / max(gg, eps2, _TINY) if pinv else phi
-            v = g if N is None else np.matmul(N, g, out=h)
-            np.multiply(v, -self.gain * w, out=tmp)
-            if not self._add(dtau, tmp) or i == 0:
-                break
-            c = gg if N is None else float(g @ v)
-            wn = 1.0 / max(c, self.rank_tol * self.rank_tol * gg, eps2, _TINY)
-            np.outer(v, v, out=outer)
-            np.multiply(outer, wn, out=outer)
-            if N is None:
-                N = np.subtract(self._I, outer, out=self._N)
+            coef = -gain * (phi / max(gg, eps2, _TINY) if pinv else phi)
+            if k == 0:  # the highest defined primitive: its term straight into dtau
+                np.multiply(g, coef, out=dtau)
+                norm2 = float(dtau @ dtau)
+                self._finite(norm2)
+                if norm2 > cap2:
+                    np.multiply(dtau, math.sqrt(cap2 / norm2), out=dtau)
+                    return dtau
+                v = g
             else:
-                np.subtract(N, outer, out=N)
+                v = self._project(g, k)
+                np.multiply(v, coef, out=term)
+                norm2 = self._add(dtau, term, norm2, cap2)
+                if norm2 < 0.0:
+                    return dtau
+            if i == 0:
+                return dtau
+            c = gg if k == 0 else float(g @ v)
+            hs[k] = v
+            ws[k] = 1.0 / max(c, self.rank_tol * self.rank_tol * gg, eps2, _TINY)
+            k += 1
+        if k == 0:  # nothing defined: no motion
+            dtau.fill(0.0)
         return dtau
 
-    def _add(self, dtau: np.ndarray, term: np.ndarray) -> bool:
-        """dtau += term within the step cap; False once the cap is reached (the term was
-        shortened to fit, and lower priorities get nothing)."""
+    def _project(self, g: np.ndarray, k: int) -> np.ndarray:
+        """N g into the k-th h buffer, N from the k superiors before it."""
+        out, tmp, hs, ws = self._H[k], self._tmp, self._hs, self._ws
+        np.multiply(hs[0], ws[0] * float(hs[0] @ g), out=tmp)
+        np.subtract(g, tmp, out=out)
+        for j in range(1, k):
+            np.multiply(hs[j], ws[j] * float(hs[j] @ g), out=tmp)
+            np.subtract(out, tmp, out=out)
+        return out
+
+    def _add(self, dtau: np.ndarray, term: np.ndarray, norm2: float, cap2: float) -> float:
+        """dtau += term within the step cap: the new |dtau|^2, or -1 once the cap is reached
+        (the term was shortened to end on it; lower priorities get nothing)."""
         tt = float(term @ term)
-        if not np.isfinite(tt):
+        self._finite(tt)
+        dt = float(dtau @ term)
+        room = cap2 - norm2
+        if tt + 2.0 * dt <= room:
+            np.add(dtau, term, out=dtau)
+            return norm2 + 2.0 * dt + tt
+        # the largest a in [0, 1] with |dtau + a term| = max_step
+        a = (-dt + math.sqrt(max(dt * dt + tt * room, 0.0))) / tt
+        np.multiply(term, a, out=term)
+        np.add(dtau, term, out=dtau)
+        return -1.0
+
+    def _finite(self, x: float) -> None:
+        if not math.isfinite(x):
             raise CblRuntimeError(
                 "controller " + " <| ".join(p.text for p in self.primitives)
                 + " computed a non-finite step (a plant signal or Jacobian is not finite)")
-        dt = float(dtau @ term)
-        room = self.max_step * self.max_step - float(dtau @ dtau)
-        if tt + 2.0 * dt <= room:
-            np.add(dtau, term, out=dtau)
-            return True
-        # the largest a in [0, 1] with |dtau + a term| = max_step
-        a = (-dt + np.sqrt(max(dt * dt + tt * room, 0.0))) / tt
-        np.multiply(term, a, out=term)
-        np.add(dtau, term, out=dtau)
-        return False

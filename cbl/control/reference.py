@@ -117,7 +117,7 @@ class SampledReference(_SignalError):
 class OwnQuantity:
     """The default reference: e = quantity(effector, type(sensor)) - tile(signal)."""
 
-    def __init__(self, plant: Plant, sensor: str, effector: str):
+    def __init__(self, plant: "Plant", sensor: str, effector: str):
         self.plant, self.sensor, self.effector = plant, sensor, effector
         self.type = plant.robot.sensors[sensor].type
         if plant.quantity(effector, self.type) is None:
@@ -125,6 +125,8 @@ class OwnQuantity:
                                   f"to bring to sensor '{sensor}'; give the potential a reference")
         self._e = np.zeros(0)
         self._A = np.zeros((0, 0))
+        self._k = 1  # points the quantity stacks
+        self._ns = -1
 
     def resample(self) -> None:
         pass
@@ -137,18 +139,25 @@ class OwnQuantity:
         if got is None:
             raise CblRuntimeError(f"effector '{self.effector}' lost its '{self.type}' quantity")
         x, Jx = got
-        k = _points(x.size, s.size, self.effector, self.sensor)
-        if self._e.shape != x.shape:
+        if x.shape != self._e.shape or s.size != self._ns:
+            self._k, self._ns = _points(x.size, s.size, self.effector, self.sensor), s.size
             self._e = np.zeros(x.shape)
-        np.subtract(x.reshape(k, s.size), s, out=self._e.reshape(k, s.size))
+        k, e = self._k, self._e
+        if k == 1:
+            np.subtract(x, s, out=e)
+        else:
+            np.subtract(x.reshape(k, s.size), s, out=e.reshape(k, s.size))
         Js = self.plant.signal_jacobian(self.sensor, self.effector)
         if Js is None:
-            return self._e, Jx
+            return e, Jx
         if self._A.shape != Jx.shape:
             self._A = np.zeros(Jx.shape)
-        n = Jx.shape[1]
-        np.subtract(Jx.reshape(k, s.size, n), Js, out=self._A.reshape(k, s.size, n))
-        return self._e, self._A
+        if k == 1:
+            np.subtract(Jx, Js, out=self._A)
+        else:
+            n = Jx.shape[1]
+            np.subtract(Jx.reshape(k, s.size, n), Js, out=self._A.reshape(k, s.size, n))
+        return e, self._A
 
 
 def _points(nx: int, ns: int, effector: str, sensor: str) -> int:
