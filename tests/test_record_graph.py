@@ -12,10 +12,8 @@ def _t(s, a, text, s2):
 
 
 def _nodes(g):
-    nodes, edges = g.archetypes()
-    ids = [str(x) for x in nodes.node_ids.as_arrow_array().to_pylist()]
-    colors = nodes.colors.as_arrow_array().to_pylist()
-    return ids, colors, edges.edges.as_arrow_array().to_pylist()
+    snap = g.snapshot()
+    return list(snap.ids), list(snap.colors), list(snap.edges)
 
 
 def test_labels_follow_the_paper():
@@ -33,12 +31,11 @@ def test_fig4_walk():
     assert ids == ["s:X,X,X", "s:X,0,-", "s:X,1,1", "a:X,X,X|2", "a:X,0,-|2"]
     assert len(edges) == 4
     # the current state (a goal) is drawn as current
-    packed = {i: c for i, c in zip(ids, colors)}
-    rgba = lambda c: (c[0] << 24) | (c[1] << 16) | (c[2] << 8) | 0xFF
-    assert packed["s:X,1,1"] == rgba(CURRENT)
+    assert dict(zip(ids, colors))["s:X,1,1"] == CURRENT
     g.visit(("X", "X", "X"))
     ids, colors, _ = _nodes(g)
-    assert dict(zip(ids, colors))["s:X,1,1"] == rgba(GOAL)
+    assert dict(zip(ids, colors))["s:X,1,1"] == GOAL
+    assert ("s:X,X,X", "a:X,X,X|2") in edges
 
 
 def test_repeated_transitions_add_nothing():

@@ -13,7 +13,7 @@ import pytest
 import rerun.blueprint as rrb
 
 import rerun_cli
-from cbl.errors import CblUsageError
+from cbl.errors import CblDataError, CblUsageError
 from cbl.record import paths as P
 from cbl.record.readback import read_recording
 from cbl.record.target import kind_of, open_stream
@@ -94,8 +94,22 @@ def test_grpc_target_reaches_a_real_rerun_server(tmp_path: Path):
         rec.log("log", rr.TextLog("over the wire"))
         rec.flush()
         rec.disconnect()
+        got = _wait_for(out, P.LOG)  # the server writes what it received in its own time
     finally:
         proc.send_signal(signal.SIGINT)
         proc.wait(10)
-    got = read_recording(out)
     assert got[P.LOG].values("TextLog:text") == [["over the wire"]]
+
+
+def _wait_for(path: Path, entity: str, timeout: float = 10.0):
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            got = read_recording(path)
+            if entity in got.entities:
+                return got
+        except CblDataError:
+            pass  # not written yet
+        if time.monotonic() > deadline:
+            raise AssertionError(f"{entity} never reached {path}")
+        time.sleep(0.05)

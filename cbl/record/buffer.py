@@ -46,9 +46,10 @@ class Ragged:
     def n(self) -> int:
         return len(self.lengths)
 
-    def add(self, block: np.ndarray) -> None:
+    def add(self, block: np.ndarray, *, copy: bool = True) -> None:
+        """Append one tick's block; ``copy=False`` for a fresh array nobody else writes."""
         block = np.asarray(block, dtype=float).reshape(-1, self.width)
-        self.blocks.append(block.copy())  # the caller's array may be a plant buffer
+        self.blocks.append(block.copy() if copy else block)  # a plant buffer changes next tick
         self.lengths.append(len(block))
 
     def take(self) -> tuple[np.ndarray, np.ndarray]:

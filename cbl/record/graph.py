@@ -8,9 +8,8 @@ orange, goal states in green.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Sequence
-
-import rerun as rr
 
 from cbl.lang.checked import PatternDef
 from cbl.runtime.results import State, Transition
@@ -27,6 +26,17 @@ def state_label(state: State) -> str:
     if all(len(s) == 1 for s in state):
         return "(" + "".join(state) + ")"
     return "(" + ", ".join(state) + ")"
+
+
+@dataclass(frozen=True)
+class GraphSnapshot:
+    """The graph as drawn at one moment: node ids, labels, colours, radii, and edges."""
+
+    ids: tuple[str, ...]
+    labels: tuple[str, ...]
+    colors: tuple[tuple[int, int, int], ...]
+    radii: tuple[float, ...]
+    edges: tuple[tuple[str, str], ...]
 
 
 class PolicyGraph:
@@ -53,21 +63,21 @@ class PolicyGraph:
         self.edges.setdefault((a, _state_id(t.next_state)), None)
         self.current = t.next_state
 
-    def archetypes(self) -> tuple[rr.GraphNodes, rr.GraphEdges]:
+    def snapshot(self) -> GraphSnapshot:
         ids, labels, colors, radii = [], [], [], []
-        for s in self.states:
-            ids.append(_state_id(s))
-            labels.append(state_label(s))
-            kind = "current" if s == self.current else "state"
-            colors.append(CURRENT if kind == "current" else GOAL if self._goal(s) else VISITED)
-            radii.append(RADIUS[kind])
-        for (s, a), text in self.actions.items():
-            ids.append(_action_id(s, a))
+        for st in self.states:
+            ids.append(_state_id(st))
+            labels.append(state_label(st))
+            current = st == self.current
+            colors.append(CURRENT if current else GOAL if self._goal(st) else VISITED)
+            radii.append(RADIUS["current" if current else "state"])
+        for (st, a), text in self.actions.items():
+            ids.append(_action_id(st, a))
             labels.append(text)
             colors.append(ACTION)
             radii.append(RADIUS["action"])
-        nodes = rr.GraphNodes(ids, labels=labels, colors=colors, radii=radii, show_labels=True)
-        return nodes, rr.GraphEdges(list(self.edges) or [], graph_type="directed")
+        return GraphSnapshot(tuple(ids), tuple(labels), tuple(colors), tuple(radii),
+                             tuple(self.edges))
 
     def _goal(self, s: State) -> bool:
         return any(g.matches(s) for g in self.goals)

@@ -8,6 +8,7 @@ from typing import Callable, Iterable
 import rerun as rr
 
 from cbl.record import paths as P
+from cbl.record.events import Events, Stamp
 from cbl.record.graph import state_label
 from cbl.runtime.results import EpisodeResult, State
 
@@ -45,25 +46,24 @@ class Learning:
         self._tree: str | None = None
         self._styled = False
 
-    def episode(self, rec: rr.RecordingStream, ep: EpisodeResult,
+    def episode(self, rec: rr.RecordingStream, events: Events, stamp: Stamp, ep: EpisodeResult,
                 states: Iterable[State]) -> None:
-        """One episode ended: log its point of each curve (the caller has stamped the time)."""
+        """One episode ended: its point of each curve, and the Q-values of ``states``."""
         if not self._styled:
             for path, style in _STYLE.items():
                 rec.log(path, style, static=True)
             self._styled = True
-        rec.log(CURVE, rr.Scalars(reward_per_transition(ep)))
-        rec.log(EPISODE_REWARD, rr.Scalars(ep.reward))
-        rec.log(GOAL, rr.Scalars(1.0 if ep.goal else 0.0))
-        rec.log(TRANSITIONS, rr.Scalars(float(len(ep.top_transitions))))
+        events.scalar(stamp, CURVE, reward_per_transition(ep))
+        events.scalar(stamp, EPISODE_REWARD, ep.reward)
+        events.scalar(stamp, GOAL, 1.0 if ep.goal else 0.0)
+        events.scalar(stamp, TRANSITIONS, float(len(ep.top_transitions)))
         if self.q_values is not None:
             for s in states:
                 for action, value in self.q_values(s):
-                    rec.log(P.path(Q, state_label(s), action), rr.Scalars(float(value)))
-        self.tree(rec)
+                    events.scalar(stamp, P.path(Q, state_label(s), action), value)
 
     def tree(self, rec: rr.RecordingStream) -> None:
-        """Log the procedural tree when its text changed."""
+        """Log the procedural tree when its text changed (the caller has stamped the time)."""
         if self.tree_text is None:
             return
         text = self.tree_text()

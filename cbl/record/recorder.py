@@ -1,10 +1,12 @@
 """The Rerun recorder: an observer of the interpreter that writes what a run did.
 
 It watches through the interpreter's hooks and reads the plant; it never takes part in the
-control math. Per-tick numbers (phi, dphi/dt, predicates, body poses, contacts) go into numpy
-buffers and leave with ``send_columns`` once enough rows have gathered at an action's end, and
-always at an episode's end and on :meth:`Recorder.close`; events (actions, transitions, the
-policy graph, the learning curve) are logged as they happen, a few per action.
+control math. Everything is buffered and leaves in batches, since one ``rr.log`` or
+``send_columns`` costs 0.1-0.3 ms whatever its size, more than a control tick: per-tick numbers
+(phi, dphi/dt, predicates, body poses, contacts) in numpy rows, events (text lines, policy-graph
+snapshots, learning points) in per-entity lists. At an action's or an episode's end they are
+sent with ``send_columns`` once ``flush_rows`` rows have gathered or ``flush_seconds`` have
+passed since the last send, and always on :meth:`Recorder.close`.
 
 Entities: ``/world`` (scene), ``/controllers/<key>/{phi,dphi,predicate,symbol}``,
 ``/policy/<program>`` (graph), ``/log/...`` (text), ``/learning/...`` (curves, Q-values),
@@ -15,6 +17,7 @@ episodes) and ``episode``.
 from __future__ import annotations
 
 import os
+import time
 from typing import Any, Mapping
 
 import rerun as rr
@@ -24,6 +27,7 @@ from cbl.lang.checked import CheckedProgram
 from cbl.record import paths as P
 from cbl.record.blueprint import make_blueprint, possible_keys
 from cbl.record.clock import Clock
+from cbl.record.events import Events, Stamp
 from cbl.record.graph import PolicyGraph, state_label
 from cbl.record.learning import Learning, QValues, TreeText, q_text, reward_per_transition
 from cbl.record.program_doc import document
@@ -33,7 +37,8 @@ from cbl.record.target import kind_of, open_stream
 from cbl.runtime.observer import Observer, TickView
 from cbl.runtime.results import Binding, EpisodeResult, ProgramResult, State, Transition
 
-FLUSH_ROWS = 256  # buffered ticks that make an action's end flush (an episode's end always does)
+FLUSH_ROWS = 4096  # buffered rows that make an action's or episode's end flush ...
+FLUSH_SECONDS = 1.0  # ... or wall seconds since the last flush, so a live viewer keeps up
 _LEVEL = {"goal": rr.TextLogLevel.INFO, "plant": rr.TextLogLevel.ERROR}
 
 
@@ -57,6 +62,7 @@ class Recorder(Observer):
         tree_text: TreeText | None = None,
         camera_every: int = 0,
         flush_rows: int = FLUSH_ROWS,
+        flush_seconds: float = FLUSH_SECONDS,
     ):
         if program not in checked.programs:
             raise CblUsageError(f"cannot record unknown program '{program}'"
@@ -67,7 +73,8 @@ class Recorder(Observer):
         self.checked, self.program, self.plant = checked, program, plant
         self.target = os.fspath(rec_target)
         self.kind = kind_of(rec_target)
-        self.flush_rows = flush_rows
+        self.flush_rows, self.flush_seconds = flush_rows, flush_seconds
+        self._flushed = time.monotonic()
         self.scene = PlantScene(plant, camera_every)
         blueprint = make_blueprint(possible_keys(checked), self.scene.camera_names)
         self.rec = open_stream(rec_target, blueprint, app_id=app_id, recording_id=recording_id)
@@ -75,6 +82,7 @@ class Recorder(Observer):
         self.signals = ControllerSignals()
         self.graphs: dict[str, PolicyGraph] = {}
         self.learning = Learning(q_values, tree_text)
+        self.events = Events()
         self.closed = False
         self._drawn = False
         self._log_static()
@@ -84,17 +92,13 @@ class Recorder(Observer):
     def on_episode_start(self, episode: int, scene: str | None, seed: int) -> None:
         self.clock.start_episode(episode)
         self._sync()
-        self.clock.stamp(self.rec)
-        self.scene.draw(self.rec)
-        self._drawn = True
+        self._draw()
         self._text(f"{P.LOG}/episode", f"episode {episode} begins: scene {scene or '-'}, seed {seed}")
 
     def on_program_start(self, program: str, depth: int, state: State) -> None:
         self._sync()
-        self.clock.stamp(self.rec)
         if not self._drawn:  # a run without episodes (the REPL)
-            self.scene.draw(self.rec)
-            self._drawn = True
+            self._draw()
         graph = self._graph(program)
         if graph.visit(state):
             self._log_graph(program)
@@ -103,7 +107,6 @@ class Recorder(Observer):
     def on_action_start(self, program: str, depth: int, state: State, action: str,
                         binding: Binding) -> None:
         self._sync()
-        self.clock.stamp(self.rec)
         bound = f"  [{', '.join(f'{s} -> {e}' for s, e in binding)}]" if binding else ""
         self._text(P.path(P.LOG, program), f"{'  ' * depth}{state_label(state)}: {action}{bound}")
         if depth == 0 and self.learning.q_values is not None:
@@ -121,19 +124,16 @@ class Recorder(Observer):
 
     def on_transition(self, t: Transition) -> None:
         self.clock.at_time(t.time)
-        if self.signals.pending + self.scene.pending >= self.flush_rows:
-            self.flush()
-        self.clock.stamp(self.rec)
         self._graph(t.program).transition(t)
         self._log_graph(t.program)
         reward = f" reward {t.reward:g}" if t.reward else ""
         self._text(P.path(P.LOG, t.program),
                    f"{'  ' * t.depth}{state_label(t.state)} --{t.action_text}--> "
                    f"{state_label(t.next_state)}{reward}  ({t.reason}, {t.ticks} ticks)")
+        self._maybe_flush()
 
     def on_program_end(self, result: ProgramResult, depth: int) -> None:
         self._sync()
-        self.clock.stamp(self.rec)
         self._text(P.path(P.LOG, result.program),
                    f"{'  ' * depth}{result.program} ends: {result.outcome}, predicate "
                    f"{result.predicate}, {len(result.transitions)} transitions, {result.ticks} ticks",
@@ -143,23 +143,34 @@ class Recorder(Observer):
         last = result.result.transitions[-1].time if result.result.transitions else 0.0
         time = float(self.plant.time) if self.plant is not None else last
         self.clock.end_episode(result.result.ticks, time)
-        self.flush()
-        self.clock.stamp(self.rec)
         graph = self.graphs.get(self.program)
-        self.learning.episode(self.rec, result, list(graph.states) if graph else [])
+        self.learning.episode(self.rec, self.events, self._stamp(), result,
+                              list(graph.states) if graph else [])
+        if self.learning.tree_text is not None:
+            self.clock.stamp(self.rec)
+            self.learning.tree(self.rec)
         msg = (f"episode {result.episode} ends: {result.result.outcome}, reward {result.reward:g} "
                f"over {len(result.top_transitions)} transitions "
                f"({reward_per_transition(result):.3f} per transition)")
         if result.message:
             msg += f"; {result.message}"
         self._text(f"{P.LOG}/episode", msg, _LEVEL.get(result.result.outcome, rr.TextLogLevel.WARN))
+        self._maybe_flush()
 
     # --- output ----------------------------------------------------------------------------
 
     def flush(self) -> None:
-        """Send the buffered per-tick rows now."""
+        """Send the buffered per-tick rows and events now."""
         self.signals.flush(self.rec)
         self.scene.flush(self.rec)
+        self.events.flush(self.rec)
+        self._flushed = time.monotonic()
+
+    def _maybe_flush(self) -> None:
+        """Each send costs 0.1-0.3 ms whatever its size: send many rows at once, but not late."""
+        pending = self.signals.pending + self.scene.pending + self.events.pending
+        if pending >= self.flush_rows or time.monotonic() - self._flushed >= self.flush_seconds:
+            self.flush()
 
     def close(self) -> None:
         """Flush and disconnect; the file is complete afterwards. Safe to call twice."""
@@ -193,11 +204,19 @@ class Recorder(Observer):
             g = self.graphs[program] = PolicyGraph(p.goals if p else ())
         return g
 
+    def _draw(self) -> None:
+        self.clock.stamp(self.rec)
+        self.scene.draw(self.rec)
+        self._drawn = True
+
+    def _stamp(self) -> Stamp:
+        return self.clock.episode, self.clock.global_tick(), self.clock.global_time()
+
     def _log_graph(self, program: str) -> None:
-        self.rec.log(P.path(P.POLICY, program), *self._graph(program).archetypes())
+        self.events.graph(self._stamp(), P.path(P.POLICY, program), self._graph(program).snapshot())
 
     def _text(self, path: str, text: str, level: str = rr.TextLogLevel.INFO) -> None:
-        self.rec.log(path, rr.TextLog(text, level=level))
+        self.events.text(self._stamp(), path, text, level)
 
     def _log_static(self) -> None:
         self.rec.log(P.WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
