@@ -259,3 +259,16 @@ def test_a_tick_allocates_no_arrays():
     tracemalloc.stop()
     # one n-vector is 240 bytes of data; an n x n temporary would be 7200
     assert current - base < 200 and peak - base < 2000
+
+
+def test_an_effector_listed_out_of_order_still_embeds_by_index():
+    robot = make_robot("m", {"s": "x", "t": "x"}, ["fwd", "rev"])
+    A = np.array([[1.0, 3.0]])
+    plant = MapPlant(robot, 2, {"fwd": [0, 1], "rev": [1, 0]},
+                     {"s": linear_map(A, np.array([1.0])), "t": linear_map(A, np.array([1.0]))})
+    pf, pr = Primitive(zero_ref("a"), "s", "fwd", plant), Primitive(zero_ref("b"), "t", "rev", plant)
+    pf.evaluate(), pr.evaluate()
+    assert pr.grad.tolist() == [3.0, 1.0]  # over the effector's own order
+    fwd, rev = Composite([pf], **EXACT), Composite([pr], **EXACT)
+    assert fwd.union.tolist() == rev.union.tolist() == [0, 1]
+    assert np.allclose(fwd.compose(), rev.compose())

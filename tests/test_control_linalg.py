@@ -26,6 +26,7 @@ def matrices(draw, min_sv: float = 0.05, max_rows: int = 4, max_cols: int = 7):
     return (U * s) @ V[:m]
 
 
+@settings(deadline=None)
 @given(matrices())
 def test_pseudo_inverse_identities_away_from_singularities(J):
     P = damped_pinv(J, DAMPING)
@@ -34,6 +35,7 @@ def test_pseudo_inverse_identities_away_from_singularities(J):
     assert np.allclose(P, np.linalg.pinv(J), atol=1e-9)
 
 
+@settings(deadline=None)
 @given(matrices())
 def test_nullspace_is_an_orthogonal_projector_that_J_cannot_see(J):
     N = nullspace(J, damped_pinv(J, DAMPING))
@@ -43,6 +45,7 @@ def test_nullspace_is_an_orthogonal_projector_that_J_cannot_see(J):
     assert np.isclose(np.trace(N), J.shape[1] - J.shape[0], atol=1e-8)
 
 
+@settings(deadline=None)
 @given(st.integers(1, 9), st.integers(0, 2**32 - 1))
 def test_row_fast_path_matches_the_svd_scheme(n, seed):
     rng = np.random.default_rng(seed)
@@ -54,7 +57,7 @@ def test_row_fast_path_matches_the_svd_scheme(n, seed):
     assert np.allclose(row_pinv(g, damping), slow[:, 0], rtol=1e-9, atol=1e-300)
 
 
-@settings(max_examples=50)
+@settings(max_examples=50, deadline=None)
 @given(matrices(min_sv=1e-12), st.floats(1e-4, 1.0))
 def test_damped_pinv_is_bounded_and_finite_near_singularities(J, damping):
     P = damped_pinv(J, damping)

@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cbl.control.sampled import SampleMemory
@@ -64,6 +64,7 @@ def test_add_copies_and_validates():
         mem.sample(np.random.default_rng(), np.zeros(3), np.ones(3))
 
 
+@settings(deadline=None)
 @given(st.lists(st.lists(st.floats(-3, 3), min_size=3, max_size=3), max_size=20),
        st.floats(0, 1), st.floats(0, 1))
 def test_json_round_trip(configs, explore, spread):

@@ -91,8 +91,8 @@ class Composite:
     def _row(self, i: int, p: Primitive) -> tuple[np.ndarray, np.ndarray, slice | np.ndarray | None]:
         """(the primitive's gradient over the union, its grad buffer, where it goes)."""
         pos = np.searchsorted(self.union, p.indices)
-        if pos.size == self.union.size:
-            return p.grad, p.grad, None  # it spans the union: use its buffer as is
+        if np.array_equal(pos, np.arange(self.union.size)):
+            return p.grad, p.grad, None  # it spans the union in order: use its buffer as is
         if pos.size and np.all(np.diff(pos) == 1):
             return self._G[i], p.grad, slice(int(pos[0]), int(pos[-1]) + 1)
         return self._G[i], p.grad, pos
