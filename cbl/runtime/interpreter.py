@@ -172,6 +172,10 @@ class Interpreter:
         """Ask the running action to end at the next tick (Ctrl-C in the REPL)."""
         self._stop = True
 
+    def symbols(self) -> dict[str, str]:
+        """Each controller evaluated this episode -> its predicate symbol now (the REPL's :state)."""
+        return {k: p.symbol for k, p in self._predicates.items()}
+
     # --- programs --------------------------------------------------------------------------
 
     def program(self, name: str) -> ProgramDef:
