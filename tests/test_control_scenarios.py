@@ -176,3 +176,19 @@ def test_transpose_law_descends_too():
     phis, _ = run(plant, Composite([reach], law="transpose", gain=2000.0), [reach], 300)
     assert np.all(np.diff(phis[:, 0]) <= 1e-12)
     assert phis[-1, 0] < 0.05 * phis[0, 0]
+
+
+def test_noisy_touch_reach_and_track_are_declared_and_stay_declared():
+    noise = {"x_sat": 0.002, "f_hand": 0.05, "q_sat": 1.0}
+    plant = PlanarPlant(scene="front", seed=1, noise=noise)
+    reach = Primitive(REACH, "x_sat", "arm", plant)
+    touch = Primitive(TOUCH, "f_hand", "hand", plant)
+    _, conv = run(plant, Composite([touch, reach]), [reach, touch], 300)
+    assert 0 < first(conv[:, 1]) < 150 and conv[-100:].all()
+    assert abs(plant.signal("f_hand")[0] - 2.0) < 0.25
+
+    plant = PlanarPlant(scene="front", seed=1, noise=noise)
+    track = Primitive(TRACK, "q_sat", "head", plant)
+    phis, conv = run(plant, Composite([track]), [track], 300)
+    assert 0 < first(conv[:, 0]) < 100 and conv[-100:].mean() > 0.95
+    assert np.sqrt(2 * phis[-100:, 0]).mean() < 4.0  # a few pixels of noise from the centre

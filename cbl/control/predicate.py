@@ -46,7 +46,8 @@ class ConvergenceEstimator:
     newest rate estimate (0.5). ``noise_lag``: the longer window over which a phi must stay
     within its noise to count as still by the noise term (60). ``noise_smoothing``: EMA weight
     of the noise estimate (0.05). ``vote_smoothing``: the vote filter's factor b (0.7).
-    ``threshold`` / ``release``: the filtered vote that turns converged on / off (0.9 / 0.5).
+    ``threshold`` / ``release``: the filtered vote that turns converged on / off (0.9 / 0.2:
+    on after 7 straight votes, off after 5 straight votes against).
     ``warmup``: ticks before convergence may be declared (10).
     """
 
@@ -54,7 +55,7 @@ class ConvergenceEstimator:
                  noise: float = 3.0, floor: float = 1e-6, floor_abs: float = 1e-12,
                  lag: int = 10, smoothing: float = 0.5, noise_lag: int = 60,
                  noise_smoothing: float = 0.05, vote_smoothing: float = 0.7,
-                 threshold: float = 0.9, release: float = 0.5, warmup: int = 10):
+                 threshold: float = 0.9, release: float = 0.2, warmup: int = 10):
         _check(epsilon >= 0, "epsilon must be >= 0")
         _check(epsilon_abs is None or epsilon_abs >= 0, "epsilon_abs must be >= 0")
         _check(noise >= 0 and floor >= 0 and floor_abs >= 0, "noise and floors must be >= 0")
