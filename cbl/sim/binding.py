@@ -1,0 +1,376 @@
+"""A robot description's names resolved to MuJoCo ids, once, at load time.
+
+The ``mujoco`` tables of ``robot.toml`` say what each effector, sensor and object is in the
+MJCF model; :func:`bind` checks every name against the model and returns plain arrays of ids
+and addresses, so the control tick never looks a name up. A missing name is one
+CblResourceError naming ``robot.toml``, the key and the nearest names in the model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import mujoco
+import numpy as np
+
+from cbl.errors import CblResourceError, did_you_mean
+from cbl.robot import Robot
+from cbl.sim.config import Tables
+from cbl.sim.frame import frame_signs
+
+OBJ = mujoco.mjtObj
+
+
+@dataclass(frozen=True)
+class Motors:
+    """The motor vector: one entry per commanded joint, in description order."""
+
+    joints: tuple[str, ...]
+    qadr: np.ndarray  # qpos address of each motor joint
+    dofadr: np.ndarray  # dof address (Jacobian column) of each motor joint
+    lower: np.ndarray
+    upper: np.ndarray
+    band: np.ndarray  # following error: how far a command may lead the measured joint (rad)
+    servo: np.ndarray  # actuator ids of every position servo the plant drives
+    servo_motor: np.ndarray  # the motor each of those servos follows
+
+
+@dataclass(frozen=True)
+class EffectorBinding:
+    name: str
+    motors: np.ndarray  # ascending indices into the motor vector
+    sites: tuple[int, ...]  # control points, stacked in this order as the x quantity
+
+
+@dataclass(frozen=True)
+class TouchBinding:
+    """Fingertip normal forces: touch sensor addresses and the stiffness model of closing."""
+
+    name: str
+    adr: np.ndarray  # sensordata address of each fingertip's touch sensor
+    motor: np.ndarray  # the motor (flexion joint) that presses each fingertip
+    gain: np.ndarray  # d force / d commanded flexion (N/rad): servo kp / lever to the pad
+
+
+@dataclass(frozen=True)
+class Camera:
+    id: int
+    body: int
+    width: int
+    height: int
+    f: float  # focal length in pixels
+
+
+@dataclass(frozen=True)
+class Vision:
+    cameras: tuple[Camera, Camera]  # the stereo pair, left first
+    occlusion: bool
+    pixel_noise: float
+    sample_s: float
+    velocity_window_s: float
+    nominal_depth: float
+    moved_by: np.ndarray  # motors on the cameras' kinematic chain
+
+
+@dataclass(frozen=True)
+class ObjectBinding:
+    """A saturated target and how a scene presents it."""
+
+    name: str
+    body: int
+    geom: int
+    qadr: int  # its free joint's qpos address (7 values)
+    dofadr: int  # ... and dof address (6 values)
+    holder: int  # mocap index of its holder, or -1 for a free object
+    radius: tuple[float, float]
+    stop_y: float | None  # a moving holder stops at |y| = stop_y (robot frame)
+    rest_z: float | None  # a free object rests with its centre at rest_z + radius
+    park: np.ndarray  # world position while another object is presented
+    mass: float
+
+
+@dataclass(frozen=True)
+class Binding:
+    home: int  # keyframe id
+    signs: np.ndarray  # robot frame = signs * world frame
+    contact_n: float
+    still_speed: float
+    large_volume: float
+    motors: Motors
+    effectors: Mapping[str, EffectorBinding]
+    sources: Mapping[str, str]  # sensor -> stereo | image | touch | joints
+    touch: Mapping[str, TouchBinding]
+    image_camera: Mapping[str, int]  # image sensor -> index into vision.cameras
+    joint_sensor: Mapping[str, str]  # joints sensor -> its effector
+    vision: Vision
+    objects: Mapping[str, ObjectBinding]
+
+
+def bind(robot: Robot, model: mujoco.MjModel) -> Binding:
+    """Resolve every ``mujoco`` name of ``robot`` in ``model``."""
+    return _Binder(robot, model).binding()
+
+
+class _Binder:
+    def __init__(self, robot: Robot, model: mujoco.MjModel):
+        self.robot, self.m = robot, model
+        self.t = Tables(robot.path / "robot.toml")
+        self.top = self.t.table(robot.plant, "mujoco", "mujoco")
+
+    def id(self, kind: int, name: str, key: str) -> int:
+        i = mujoco.mj_name2id(self.m, kind, name)
+        if i < 0:
+            known = [mujoco.mj_id2name(self.m, kind, j) or "" for j in range(_count(self.m, kind))]
+            what = {OBJ.mjOBJ_JOINT: "joint", OBJ.mjOBJ_SITE: "site", OBJ.mjOBJ_BODY: "body",
+                    OBJ.mjOBJ_GEOM: "geom", OBJ.mjOBJ_CAMERA: "camera", OBJ.mjOBJ_SENSOR: "sensor",
+                    OBJ.mjOBJ_KEY: "keyframe"}[kind]
+            raise self.t.fail(key, f"no {what} '{name}' in {self.top.get('model')}"
+                                   f"{did_you_mean(name, [k for k in known if k])}")
+        return i
+
+    def binding(self) -> Binding:
+        t, top = self.t, self.top
+        motors, effectors = self.effectors()
+        sources, touch, image, joints = self.sensors(motors, effectors)
+        ctx = t.table(top, "context", "mujoco.context", required=False)
+        return Binding(
+            home=self.id(OBJ.mjOBJ_KEY, t.string(top, "home", "mujoco.home", "home"), "mujoco.home"),
+            signs=frame_signs(t.string(top, "frame", "mujoco.frame", "world"),
+                              f"{t.file}: key 'mujoco.frame'"),
+            contact_n=t.number(top, "contact_n", "mujoco.contact_n", 0.02, positive=True),
+            still_speed=t.number(ctx, "still_speed", "mujoco.context.still_speed", 0.05, True),
+            large_volume=t.number(ctx, "large_volume", "mujoco.context.large_volume", 0.002, True),
+            motors=motors, effectors=effectors, sources=sources, touch=touch,
+            image_camera=image, joint_sensor=joints,
+            vision=self.vision(motors), objects=self.objects(),
+        )
+
+    # --- effectors and the motor vector ---------------------------------------------------
+
+    def effectors(self) -> tuple[Motors, dict[str, EffectorBinding]]:
+        m, t = self.m, self.t
+        names: list[str] = []
+        band: list[float] = []
+        also: dict[int, list[int]] = {}
+        own: dict[str, tuple[list[int], list[int]]] = {}
+        for e, d in self.robot.effectors.items():
+            mj = t.table(d.plant, "mujoco", f"effectors.{e}.mujoco")
+            if "of" in mj:
+                continue
+            key = f"effectors.{e}.mujoco"
+            js = t.strings(mj, "joints", f"{key}.joints")
+            fe = t.number(mj, "following_error", f"{key}.following_error", 0.1, positive=True)
+            first = len(names)
+            for j in js:
+                self.id(OBJ.mjOBJ_JOINT, j, f"{key}.joints")
+                if j in names:
+                    raise t.fail(f"{key}.joints", f"joint '{j}' already belongs to another effector")
+                names.append(j)
+                band.append(fe)
+            for j, followers in t.table(mj, "also", f"{key}.also", required=False).items():
+                if j not in js:
+                    raise t.fail(f"{key}.also", f"'{j}' is not one of this effector's joints")
+                if not isinstance(followers, list):
+                    raise t.fail(f"{key}.also.{j}", "must be a list of joint names")
+                also[names.index(j)] = [self.id(OBJ.mjOBJ_JOINT, x, f"{key}.also.{j}")
+                                        for x in followers]
+            sites = [self.id(OBJ.mjOBJ_SITE, mj["site"], f"{key}.site")] if "site" in mj else []
+            own[e] = (list(range(first, len(names))), sites)
+        jid = np.array([m.joint(j).id for j in names], dtype=np.intp)
+        if np.any(m.jnt_type[jid] != mujoco.mjtJoint.mjJNT_HINGE):
+            bad = names[int(np.flatnonzero(m.jnt_type[jid] != mujoco.mjtJoint.mjJNT_HINGE)[0])]
+            raise t.fail("effectors", f"joint '{bad}' is not a hinge")
+        if not np.all(m.jnt_limited[jid]):
+            bad = names[int(np.flatnonzero(m.jnt_limited[jid] == 0)[0])]
+            raise t.fail("effectors", f"joint '{bad}' has no range")
+        servo, servo_motor = self.servos(names, jid, also)
+        motors = Motors(tuple(names), m.jnt_qposadr[jid].copy(), m.jnt_dofadr[jid].copy(),
+                        m.jnt_range[jid, 0].copy(), m.jnt_range[jid, 1].copy(), np.array(band),
+                        servo, servo_motor)
+        out = {e: EffectorBinding(e, np.array(ix, dtype=np.intp), tuple(s))
+               for e, (ix, s) in own.items()}
+        for e, d in self.robot.effectors.items():
+            if e not in out:
+                out[e] = self.union(e, out)
+        return motors, {e: out[e] for e in self.robot.effectors}
+
+    def servos(self, names: list[str], jid: np.ndarray,
+               also: dict[int, list[int]]) -> tuple[np.ndarray, np.ndarray]:
+        m = self.m
+        by_joint: dict[int, list[int]] = {}
+        for a in range(m.nu):
+            if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
+                by_joint.setdefault(int(m.actuator_trnid[a, 0]), []).append(a)
+        servo, follows = [], []
+        for k, j in enumerate(jid):
+            for target in [int(j), *also.get(k, [])]:
+                acts = by_joint.get(target, [])
+                if len(acts) != 1 or m.actuator_biastype[acts[0]] != mujoco.mjtBias.mjBIAS_AFFINE:
+                    raise self.t.fail("effectors", f"joint '{m.joint(target).name}' needs exactly "
+                                                   "one position servo in the model")
+                servo.append(acts[0])
+                follows.append(k)
+        return np.array(servo, dtype=np.intp), np.array(follows, dtype=np.intp)
+
+    def union(self, e: str, done: dict[str, EffectorBinding]) -> EffectorBinding:
+        key = f"effectors.{e}.mujoco.of"
+        mj = self.t.table(self.robot.effectors[e].plant, "mujoco", f"effectors.{e}.mujoco")
+        parts = self.t.strings(mj, "of", key)
+        for p in parts:
+            if p not in done:
+                raise self.t.fail(key, f"'{p}' is not an effector with joints"
+                                       f"{did_you_mean(p, list(done))}")
+        ix = np.concatenate([done[p].motors for p in parts])
+        if len(set(ix.tolist())) != ix.size or np.any(np.diff(ix) <= 0):
+            raise self.t.fail(key, "the parts must be disjoint and in motor order")
+        return EffectorBinding(e, ix, tuple(s for p in parts for s in done[p].sites))
+
+    # --- sensors --------------------------------------------------------------------------
+
+    def sensors(self, motors: Motors, effectors: Mapping[str, EffectorBinding]):
+        t = self.t
+        sources: dict[str, str] = {}
+        touch: dict[str, TouchBinding] = {}
+        image: dict[str, int] = {}
+        joints: dict[str, str] = {}
+        cams = self.camera_names()
+        stacked = []
+        for s, d in self.robot.sensors.items():
+            key = f"sensors.{s}.mujoco"
+            mj = t.table(d.plant, "mujoco", key)
+            if "of" in mj:
+                stacked.append((s, t.strings(mj, "of", f"{key}.of")))
+                continue
+            src = t.string(mj, "source", f"{key}.source")
+            if src == "touch":
+                touch[s] = self.touch(s, mj, key, motors)
+            elif src == "image":
+                cam = t.string(mj, "camera", f"{key}.camera")
+                if cam not in cams:
+                    raise t.fail(f"{key}.camera", f"'{cam}' is not one of mujoco.vision.cameras")
+                image[s] = cams.index(cam)
+            elif src == "joints":
+                e = t.string(mj, "effector", f"{key}.effector")
+                if e not in effectors:
+                    raise t.fail(f"{key}.effector", f"unknown effector '{e}'")
+                joints[s] = e
+            elif src != "stereo":
+                raise t.fail(f"{key}.source", f"'{src}': sources are stereo, image, touch, joints")
+            sources[s] = src
+        for s, parts in stacked:
+            if not all(p in touch for p in parts):
+                raise t.fail(f"sensors.{s}.mujoco.of", "only touch sensors can be stacked")
+            ps = [touch[p] for p in parts]
+            touch[s] = TouchBinding(s, np.concatenate([p.adr for p in ps]),
+                                    np.concatenate([p.motor for p in ps]),
+                                    np.concatenate([p.gain for p in ps]))
+            sources[s] = "touch"
+        return sources, touch, image, joints
+
+    def touch(self, s: str, mj: Mapping[str, Any], key: str, motors: Motors) -> TouchBinding:
+        m, t = self.m, self.t
+        names = t.strings(mj, "sensors", f"{key}.sensors")
+        flex = t.strings(mj, "joints", f"{key}.joints", n=len(names))
+        adr, motor, gain = [], [], []
+        d = mujoco.MjData(m)
+        mujoco.mj_kinematics(m, d)
+        for sn, jn in zip(names, flex):
+            sid = self.id(OBJ.mjOBJ_SENSOR, sn, f"{key}.sensors")
+            if m.sensor_type[sid] != mujoco.mjtSensor.mjSENS_TOUCH:
+                raise t.fail(f"{key}.sensors", f"sensor '{sn}' is not a touch sensor")
+            if jn not in motors.joints:
+                raise t.fail(f"{key}.joints", f"'{jn}' is not a motor joint of any effector")
+            k = motors.joints.index(jn)
+            j = m.joint(jn).id
+            act = motors.servo[list(motors.servo_motor).index(k)]
+            lever = _lever(d.site_xpos[m.sensor_objid[sid]], d.xanchor[j], d.xaxis[j])
+            adr.append(m.sensor_adr[sid])
+            motor.append(k)
+            gain.append(float(m.actuator_gainprm[act, 0]) / lever)
+        return TouchBinding(s, np.array(adr, dtype=np.intp), np.array(motor, dtype=np.intp),
+                            np.array(gain))
+
+    # --- vision ---------------------------------------------------------------------------
+
+    def camera_names(self) -> list[str]:
+        v = self.t.table(self.top, "vision", "mujoco.vision")
+        return self.t.strings(v, "cameras", "mujoco.vision.cameras", n=2)
+
+    def vision(self, motors: Motors) -> Vision:
+        m, t = self.m, self.t
+        v = t.table(self.top, "vision", "mujoco.vision")
+        cams = []
+        for c in self.camera_names():
+            i = self.id(OBJ.mjOBJ_CAMERA, c, "mujoco.vision.cameras")
+            w, h = (int(x) for x in m.cam_resolution[i])
+            f = 0.5 * h / np.tan(np.deg2rad(m.cam_fovy[i]) / 2)
+            cams.append(Camera(i, int(m.cam_bodyid[i]), w, h, float(f)))
+        chain = _ancestors(m, cams[0].body)
+        moved = [k for k, j in enumerate(motors.joints) if m.jnt_bodyid[m.joint(j).id] in chain]
+        return Vision(
+            (cams[0], cams[1]),
+            t.flag(v, "occlusion", "mujoco.vision.occlusion", True),
+            t.number(v, "pixel_noise", "mujoco.vision.pixel_noise", 0.0),
+            t.number(v, "sample_s", "mujoco.vision.sample_s", 0.05, positive=True),
+            t.number(v, "velocity_window_s", "mujoco.vision.velocity_window_s", 0.25, True),
+            t.number(v, "nominal_depth", "mujoco.vision.nominal_depth", 0.8, positive=True),
+            np.array(moved, dtype=np.intp),
+        )
+
+    # --- objects --------------------------------------------------------------------------
+
+    def objects(self) -> dict[str, ObjectBinding]:
+        m, t = self.m, self.t
+        out = {}
+        for name, o in t.table(self.top, "objects", "mujoco.objects").items():
+            key = f"mujoco.objects.{name}"
+            if not isinstance(o, dict):
+                raise t.fail(key, "must be a table")
+            body = self.id(OBJ.mjOBJ_BODY, t.string(o, "body", f"{key}.body"), f"{key}.body")
+            geom = self.id(OBJ.mjOBJ_GEOM, t.string(o, "geom", f"{key}.geom"), f"{key}.geom")
+            if m.body_jntnum[body] != 1 or m.jnt_type[m.body_jntadr[body]] != mujoco.mjtJoint.mjJNT_FREE:
+                raise t.fail(f"{key}.body", f"body '{o['body']}' must have one free joint")
+            if m.geom_type[geom] != mujoco.mjtGeom.mjGEOM_SPHERE or m.geom_bodyid[geom] != body:
+                raise t.fail(f"{key}.geom", f"geom '{o['geom']}' must be a sphere of its body")
+            holder = -1
+            if "holder" in o:
+                hb = self.id(OBJ.mjOBJ_BODY, t.string(o, "holder", f"{key}.holder"), f"{key}.holder")
+                holder = int(m.body_mocapid[hb])
+                if holder < 0:
+                    raise t.fail(f"{key}.holder", f"body '{o['holder']}' is not a mocap body")
+            rest_z = None
+            if "rest_on" in o:
+                g = self.id(OBJ.mjOBJ_GEOM, t.string(o, "rest_on", f"{key}.rest_on"), f"{key}.rest_on")
+                d = mujoco.MjData(m)
+                mujoco.mj_kinematics(m, d)
+                rest_z = float(d.geom_xpos[g, 2] + m.geom_size[g, 2])
+            lo, hi = t.numbers(o, "radius", f"{key}.radius", 2)
+            j = int(m.body_jntadr[body])
+            out[name] = ObjectBinding(
+                name, body, geom, int(m.jnt_qposadr[j]), int(m.jnt_dofadr[j]), holder, (lo, hi),
+                t.number(o, "stop_y", f"{key}.stop_y") if "stop_y" in o else None, rest_z,
+                np.array(t.numbers(o, "park", f"{key}.park", 3)), float(m.body_mass[body]))
+        if not out:
+            raise t.fail("mujoco.objects", "names no object")
+        return out
+
+
+def _count(m: mujoco.MjModel, kind: int) -> int:
+    return {OBJ.mjOBJ_JOINT: m.njnt, OBJ.mjOBJ_SITE: m.nsite, OBJ.mjOBJ_BODY: m.nbody,
+            OBJ.mjOBJ_GEOM: m.ngeom, OBJ.mjOBJ_CAMERA: m.ncam, OBJ.mjOBJ_SENSOR: m.nsensor,
+            OBJ.mjOBJ_KEY: m.nkey}[kind]
+
+
+def _ancestors(m: mujoco.MjModel, body: int) -> set[int]:
+    out = set()
+    while body > 0:
+        out.add(body)
+        body = int(m.body_parentid[body])
+    return out
+
+
+def _lever(p: np.ndarray, anchor: np.ndarray, axis: np.ndarray) -> float:
+    """Distance from point ``p`` to the joint axis through ``anchor``."""
+    r = p - anchor
+    return float(np.linalg.norm(r - axis * (r @ axis)))

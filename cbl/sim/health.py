@@ -1,0 +1,39 @@
+"""Divergence detection: a one-line reason instead of a crash."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+_WATCHED = (
+    (mujoco.mjtWarning.mjWARN_BADQACC, "the simulation diverged (bad acceleration)"),
+    (mujoco.mjtWarning.mjWARN_BADQVEL, "the simulation diverged (bad velocity)"),
+    (mujoco.mjtWarning.mjWARN_BADQPOS, "the simulation diverged (bad position)"),
+    (mujoco.mjtWarning.mjWARN_BADCTRL, "a motor command was not finite"),
+    (mujoco.mjtWarning.mjWARN_CONTACTFULL, "too many contacts for the model's memory"),
+    (mujoco.mjtWarning.mjWARN_CNSTRFULL, "too many constraints for the model's memory"),
+    (mujoco.mjtWarning.mjWARN_INERTIA, "a body's inertia became invalid"),
+)
+
+
+class Health:
+    def __init__(self, d: mujoco.MjData):
+        self._stats = [(d.warning[int(w)], why) for w, why in _WATCHED]
+        self.reason: str | None = None
+
+    def reset(self) -> None:
+        self.reason = None
+
+    def check(self, d: mujoco.MjData) -> str | None:
+        """Record and return the first problem found now, keeping the first one of an episode."""
+        if self.reason is not None:
+            return self.reason
+        for stat, why in self._stats:
+            if stat.number:
+                self.reason = f"{why} at t={d.time:.3f} s"
+                return self.reason
+        if not math.isfinite(float(np.sum(d.qacc))):
+            self.reason = f"the simulation diverged (non-finite state) at t={d.time:.3f} s"
+        return self.reason

@@ -1,0 +1,285 @@
+"""The MuJoCo plant: Dexter (or any robot with ``mujoco`` bindings) behind the Plant protocol.
+
+Physics runs at ``physics_hz``, control at ``control_hz``; each :meth:`step` commits the tick's
+motor commands to the position servos and runs the physics substeps. Signals come from the
+robot's own senses: stereo vision of the saturated target (``cbl.sim.vision``), fingertip
+touch sensors, joint encoders. Everything is in the description's robot frame. Names were
+resolved once at load (``cbl.sim.binding``); the tick does no named lookups.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import mujoco
+import numpy as np
+
+from cbl.errors import CblPlantError, CblRuntimeError, did_you_mean
+from cbl.robot import Robot
+from cbl.sim import camera as cam
+from cbl.sim.binding import Binding, bind
+from cbl.sim.config import Tables
+from cbl.sim.health import Health
+from cbl.sim.model import load_model
+from cbl.sim.motors import Commands
+from cbl.sim.objectmodel import ObjectModel
+from cbl.sim.scenes import Presentation, draw, place, position_at
+from cbl.sim.vision import Blob, Percept, geometric_blobs, percept
+
+
+class MujocoPlant:
+    """A robot simulated in MuJoCo. ``model``/``data`` are MuJoCo's, for observers to read."""
+
+    def __init__(self, robot: Robot, *, physics_hz: float = 500.0, control_hz: float = 100.0,
+                 seed: int = 0, render: bool = False):
+        self.robot = robot
+        t = Tables(robot.path / "robot.toml")
+        top = t.table(robot.plant, "mujoco", "mujoco")
+        self.model = load_model(robot.path / t.string(top, "model", "mujoco.model"))
+        self.b: Binding = bind(robot, self.model)
+        self.substeps = _substeps(physics_hz, control_hz)
+        self.model.opt.timestep = 1.0 / physics_hz
+        self.data = mujoco.MjData(self.model)
+        self.n_motor = len(self.b.motors.joints)
+        self.control_dt = self.substeps / physics_hz
+        self.seed = seed
+        self.commands = Commands(self.b.motors)
+        self.health = Health(self.data)
+        v = self.b.vision
+        self.object_model = ObjectModel(v.sample_s, v.velocity_window_s, self.b.still_speed,
+                                        self.b.large_volume)
+        self.presentation: Presentation | None = None
+        self._eyes = None
+        if render:
+            from cbl.sim.render import Eyes
+
+            self._eyes = Eyes(self.model, v)
+        self._prepare_buffers()
+        self.reset(None, seed)
+
+    # --- the protocol -----------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def motor_indices(self, effector: str) -> np.ndarray:
+        return self._effector(effector).motors
+
+    def motor_limits(self, effector: str) -> tuple[np.ndarray, np.ndarray]:
+        ix = self._effector(effector).motors
+        return self.b.motors.lower[ix], self.b.motors.upper[ix]
+
+    def signal(self, sensor: str) -> np.ndarray | None:
+        src = self._source(sensor)
+        if src == "touch":
+            tb = self.b.touch[sensor]
+            out = self._touch_buf[sensor]
+            np.take(self.data.sensordata, tb.adr, out=out)
+            return out if out.max() >= self.b.contact_n else None
+        if src == "joints":
+            ix = self.b.effectors[self.b.joint_sensor[sensor]].motors
+            return np.take(self.commands.measured(self.data), ix, out=self._joint_buf[sensor])
+        p = self.percept()
+        if src == "stereo":
+            if p.x is None:
+                return None
+            np.multiply(self.b.signs, p.x, out=self._x_buf)
+            return self._x_buf
+        blob = (p.left, p.right)[self.b.image_camera[sensor]]
+        if blob is None:
+            return None
+        self._q_buf[0], self._q_buf[1] = blob.u, blob.v
+        return self._q_buf
+
+    def signal_jacobian(self, sensor: str, effector: str) -> np.ndarray | None:
+        src = self._source(sensor)
+        self._effector(effector)
+        if src in ("touch", "joints"):
+            return self._constant_jac.get((sensor, effector))
+        if src == "stereo":
+            return None  # no motor of the robot moves the target
+        return self._image_jacobian(sensor, effector)
+
+    def quantity(self, effector: str, type_: str) -> tuple[np.ndarray, np.ndarray] | None:
+        eb = self._effector(effector)
+        if type_ == "theta":
+            q = np.take(self.commands.measured(self.data), eb.motors, out=self._theta_buf[effector])
+            return q, self._eye[effector]
+        if type_ != "x" or not eb.sites:
+            return None
+        key = (effector, self._tick)
+        x, J = self._x_quantity[effector]
+        if self._x_stamp.get(effector) != self._tick:
+            dofs = self.b.motors.dofadr[eb.motors]
+            for i, site in enumerate(eb.sites):
+                mujoco.mj_jacSite(self.model, self.data, self._jacp, None, site)
+                block = J[3 * i:3 * i + 3]
+                np.take(self._jacp, dofs, axis=1, out=block)
+                block *= self._signs_col
+                np.multiply(self.b.signs, self.data.site_xpos[site], out=x[3 * i:3 * i + 3])
+            self._x_stamp[effector] = key[1]
+        return x, J
+
+    def named_reference(self, name: str, sensor: str) -> np.ndarray | None:
+        if name == "center" and self._source(sensor) == "image":
+            c = self.b.vision.cameras[self.b.image_camera[sensor]]
+            return np.array([0.5 * c.width, 0.5 * c.height])
+        return None
+
+    def apply(self, indices: np.ndarray, dq: np.ndarray) -> None:
+        self.commands.add(indices, dq)
+
+    def step(self) -> None:
+        m, d = self.model, self.data
+        self.commands.commit(d)
+        pres = self.presentation
+        if pres is not None and pres.stop_time > 0.0:
+            ob = self.b.objects[pres.object]
+            if ob.holder >= 0:
+                t_end = d.time + self.control_dt
+                d.mocap_pos[ob.holder] = self.b.signs * position_at(pres, t_end)
+        mujoco.mj_step(m, d, self.substeps)
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_camlight(m, d)
+        self._tick += 1
+        if self.health.check(d) is None and self.object_model.due(d.time):
+            self._remember(self.percept())
+
+    def context(self) -> Mapping[str, np.ndarray | str]:
+        p = self.percept()
+        if p.x is not None:
+            self._remember(p)
+        return self.object_model.features()
+
+    def reset(self, scene: str | None, seed: int) -> None:
+        m, d = self.model, self.data
+        mujoco.mj_resetDataKeyframe(m, d, self.b.home)
+        pres = None
+        if scene is not None:
+            if scene not in self.robot.scenes:
+                raise CblRuntimeError(f"robot '{self.robot.name}' has no scene '{scene}'"
+                                      f"{did_you_mean(scene, list(self.robot.scenes))}")
+            pres = draw(self.robot.scenes[scene], self.b.objects, np.random.default_rng(seed))
+        self.presentation = pres
+        place(m, d, self.b.objects, pres, self.b.signs)
+        mujoco.mj_forward(m, d)
+        self.commands.reset(d)
+        self.health.reset()
+        self.object_model.reset()
+        self._noise = np.random.default_rng([self.seed, seed])
+        self._tick += 1
+        self._remember(self.percept())
+
+    def status(self) -> str | None:
+        return self.health.check(self.data)
+
+    # --- perception -------------------------------------------------------------------------
+
+    def percept(self) -> Percept:
+        """This tick's percept of the presented target (computed once per tick)."""
+        if self._percept_tick == self._tick:
+            return self._percept
+        blobs: tuple[Blob | None, Blob | None] = (None, None)
+        if self.presentation is not None:
+            ob = self.b.objects[self.presentation.object]
+            if self._eyes is not None:
+                blobs = self._eyes.blobs(self.data)
+            else:
+                blobs = geometric_blobs(self.model, self.data, self.b.vision, ob, self._noise)
+        self._percept = percept(self.data, self.b.vision, blobs)
+        self._percept_tick = self._tick
+        return self._percept
+
+    def _remember(self, p: Percept) -> None:
+        x = None if p.x is None else self.b.signs * p.x
+        self.object_model.record(self.time, x, p.radius)
+
+    def _image_jacobian(self, sensor: str, effector: str) -> np.ndarray | None:
+        eb = self.b.effectors[effector]
+        moved = np.isin(eb.motors, self.b.vision.moved_by)
+        if not moved.any():
+            return None
+        c = self.b.vision.cameras[self.b.image_camera[sensor]]
+        p = self.percept()
+        blob = (p.left, p.right)[self.b.image_camera[sensor]]
+        if blob is None:
+            return None
+        m, d = self.model, self.data
+        pos, mat = d.cam_xpos[c.id], d.cam_xmat[c.id].reshape(3, 3)
+        target = p.x if p.x is not None else pos + self.b.vision.nominal_depth * cam.ray(
+            c.f, c.width, c.height, pos, mat, blob.u, blob.v)
+        mujoco.mj_jac(m, d, self._jacp, self._jacr, pos, c.body)
+        dofs = self.b.motors.dofadr[eb.motors]
+        return cam.image_jacobian(c.f, pos, mat, target, self._jacp[:, dofs], self._jacr[:, dofs])
+
+    # --- set-up -----------------------------------------------------------------------------
+
+    def _effector(self, effector: str):
+        eb = self.b.effectors.get(effector)
+        if eb is None:
+            raise CblRuntimeError(f"robot '{self.robot.name}' has no effector '{effector}'"
+                                  f"{did_you_mean(effector, list(self.b.effectors))}")
+        return eb
+
+    def _source(self, sensor: str) -> str:
+        src = self.b.sources.get(sensor)
+        if src is None:
+            raise CblRuntimeError(f"robot '{self.robot.name}' has no sensor '{sensor}'"
+                                  f"{did_you_mean(sensor, list(self.b.sources))}")
+        return src
+
+    def _prepare_buffers(self) -> None:
+        nv = self.model.nv
+        self._jacp = np.zeros((3, nv))
+        self._jacr = np.zeros((3, nv))
+        self._signs_col = self.b.signs[:, None].copy()
+        self._x_buf = np.zeros(3)
+        self._q_buf = np.zeros(2)
+        self._touch_buf = {s: np.zeros(tb.adr.size) for s, tb in self.b.touch.items()}
+        self._joint_buf = {s: np.zeros(self.b.effectors[e].motors.size)
+                           for s, e in self.b.joint_sensor.items()}
+        self._theta_buf = {e: np.zeros(eb.motors.size) for e, eb in self.b.effectors.items()}
+        self._eye = {e: np.eye(eb.motors.size) for e, eb in self.b.effectors.items()}
+        self._x_quantity = {e: (np.zeros(3 * len(eb.sites)), np.zeros((3 * len(eb.sites),
+                                                                         eb.motors.size)))
+                            for e, eb in self.b.effectors.items() if eb.sites}
+        self._x_stamp: dict[str, int] = {}
+        self._constant_jac = self._constant_jacobians()
+        self._tick = 0
+        self._percept_tick = -1
+        self._percept = Percept(None, None, None, math.nan)
+
+    def _constant_jacobians(self) -> dict[tuple[str, str], np.ndarray]:
+        """Touch stiffness and joint-sensor Jacobians: constant, built once per pair."""
+        out = {}
+        for e, eb in self.b.effectors.items():
+            col = {int(k): i for i, k in enumerate(eb.motors)}
+            for s, tb in self.b.touch.items():
+                J = np.zeros((tb.adr.size, eb.motors.size))
+                for row, (k, g) in enumerate(zip(tb.motor, tb.gain)):
+                    if int(k) in col:
+                        J[row, col[int(k)]] = g
+                if J.any():
+                    out[(s, e)] = J
+            for s, owner in self.b.joint_sensor.items():
+                rows = self.b.effectors[owner].motors
+                J = np.zeros((rows.size, eb.motors.size))
+                for r, k in enumerate(rows):
+                    if int(k) in col:
+                        J[r, col[int(k)]] = 1.0
+                if J.any():
+                    out[(s, e)] = J
+        return out
+
+
+def _substeps(physics_hz: float, control_hz: float) -> int:
+    if physics_hz <= 0 or control_hz <= 0:
+        raise CblPlantError("physics_hz and control_hz must be positive")
+    n = physics_hz / control_hz
+    if abs(n - round(n)) > 1e-9 or round(n) < 1:
+        raise CblPlantError(f"physics_hz ({physics_hz:g}) must be a whole multiple of "
+                            f"control_hz ({control_hz:g})")
+    return int(round(n))

@@ -1,0 +1,94 @@
+"""What the head's cameras make of the saturated target: blobs, and a stereo percept.
+
+A :class:`Blob` is what one camera reports of the target: its image position and apparent
+radius, or nothing when the target is outside the image, behind the camera or hidden. Blobs
+come from the geometry through the camera model (:func:`geometric_blobs`, the default) or from
+rendered, segmented images (``cbl.sim.render``). :func:`percept` then works from the blobs
+alone: triangulation for the position, the apparent size and that depth for the radius.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from cbl.sim import camera as cam
+from cbl.sim.binding import Camera, ObjectBinding, Vision
+
+
+@dataclass(frozen=True)
+class Blob:
+    u: float
+    v: float
+    r_px: float  # apparent radius (pixels)
+
+
+@dataclass(frozen=True)
+class Percept:
+    """The target as the robot perceives it (world frame); ``x`` None unless seen twice."""
+
+    left: Blob | None
+    right: Blob | None
+    x: np.ndarray | None
+    radius: float  # nan unless triangulated
+
+    @property
+    def volume(self) -> float:
+        return 4.0 / 3.0 * math.pi * self.radius ** 3
+
+
+def geometric_blobs(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, obj: ObjectBinding,
+                    rng: np.random.Generator | None) -> tuple[Blob | None, Blob | None]:
+    """Each camera's blob of ``obj`` by projecting its centre and silhouette."""
+    p = d.xpos[obj.body]
+    r = float(m.geom_size[obj.geom, 0])
+    return tuple(_blob(m, d, vision, c, obj, p, r, rng) for c in vision.cameras)  # type: ignore
+
+
+def _blob(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, c: Camera, obj: ObjectBinding,
+          p: np.ndarray, r: float, rng: np.random.Generator | None) -> Blob | None:
+    pos, mat = d.cam_xpos[c.id], d.cam_xmat[c.id].reshape(3, 3)
+    pc = cam.to_camera(pos, mat, p)
+    u, v, s = cam.pixel(c.f, c.width, c.height, pc)
+    if s <= r:
+        return None
+    if rng is not None and vision.pixel_noise > 0.0:
+        u, v = u + rng.normal(0.0, vision.pixel_noise), v + rng.normal(0.0, vision.pixel_noise)
+    if not cam.inside(c.width, c.height, u, v):
+        return None
+    if vision.occlusion and _hidden(m, d, pos, p, obj):
+        return None
+    return Blob(u, v, cam.apparent_radius(c.f, pc, r))
+
+
+_geomid = np.zeros(1, dtype=np.int32)
+
+
+def _hidden(m: mujoco.MjModel, d: mujoco.MjData, pos: np.ndarray, p: np.ndarray,
+            obj: ObjectBinding) -> bool:
+    """True when the first surface on the line of sight to the centre is not the target's."""
+    v = p - pos
+    mujoco.mj_ray(m, d, pos, v / math.sqrt(v @ v), None, 1, -1, _geomid)
+    return int(_geomid[0]) != obj.geom
+
+
+def percept(d: mujoco.MjData, vision: Vision, blobs: tuple[Blob | None, Blob | None]) -> Percept:
+    """Triangulate the two blobs; estimate the radius from apparent size and distance."""
+    bl, br = blobs
+    if bl is None or br is None:
+        return Percept(bl, br, None, math.nan)
+    rays = []
+    for c, b in zip(vision.cameras, blobs):
+        pos, mat = d.cam_xpos[c.id], d.cam_xmat[c.id].reshape(3, 3)
+        rays.append((pos, cam.ray(c.f, c.width, c.height, pos, mat, b.u, b.v)))  # type: ignore
+    x = cam.triangulate(rays[0][0], rays[0][1], rays[1][0], rays[1][1])
+    if x is None:
+        return Percept(bl, br, None, math.nan)
+    radius = 0.0
+    for c, b, (pos, _) in zip(vision.cameras, blobs, rays):
+        dist = float(np.linalg.norm(x - pos))
+        radius += 0.5 * cam.radius_from_image(c.f, b.r_px, dist)  # type: ignore
+    return Percept(bl, br, x, radius)
