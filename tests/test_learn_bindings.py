@@ -39,12 +39,13 @@ def test_couplings_hold_within_a_primitive():
 
 def test_composite_binds_every_open_slot():
     c = ActionChoices.of(TOUCH_REACH, DEXTER)
-    assert len(c) == 9
+    assert len(c) == 3  # each hand with the arm it is mounted on
     assert [s.key for s in c.slots] == ["touch.sensor", "touch.effector", "reach.sensor",
                                         "reach.effector"]
     assert c.labels[0] == "touch(f_hand_left, hand_left) <| reach(x_sat, arm_left)"
     for b in c.bindings():
         assert b["touch.sensor"] == "f_" + b["touch.effector"]
+        assert DEXTER.effectors[b["touch.effector"]].mount == b["reach.effector"]
 
 
 def test_only_restricts_the_slots_it_names():
@@ -53,14 +54,14 @@ def test_only_restricts_the_slots_it_names():
     assert kept == [{"touch.sensor": "f_hand_left", "touch.effector": "hand_left",
                      "reach.sensor": "x_sat", "reach.effector": "arm_left"}]
     arms = [c.binding(i)["reach.effector"] for i in range(len(c)) if c.allowed(i, {"arm_both"})]
-    assert sorted(set(arms)) == ["arm_both"] and len(arms) == 3  # hands stay free
+    assert arms == ["arm_both"]  # the hand slot is free, but the mount pins it to hand_both
     assert all(c.allowed(i, None) for i in range(len(c)))
 
 
 def test_index_checks_the_binding():
     c = ActionChoices.of(TOUCH_REACH, DEXTER)
-    b = c.binding(4)
-    assert c.index(b) == 4 and c.index(dict(reversed(b.items()))) == 4
+    b = c.binding(1)
+    assert c.index(b) == 1 and c.index(dict(reversed(b.items()))) == 1
     with pytest.raises(CblRuntimeError, match="not a compatible binding"):
         c.index({**b, "touch.sensor": "f_hand_both"})
     with pytest.raises(CblRuntimeError, match="maps exactly"):

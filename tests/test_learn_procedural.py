@@ -89,7 +89,7 @@ def test_rank_puts_the_right_binding_of_a_composite_first(trained):
     contexts = held_out(350, seed=98)
     assert np.mean([touch_reach_ok(c, trained.rank(TOUCH_REACH.text, c)[0]) for c in contexts]) >= 0.95
     ranked = trained.rank(TOUCH_REACH.text, contexts[0])
-    assert len(ranked) == 9 and len({json.dumps(b, sort_keys=True) for b in ranked}) == 9
+    assert len(ranked) == 3 and len({json.dumps(b, sort_keys=True) for b in ranked}) == 3
 
 
 def test_cycle_through_gets_cheaper():
@@ -154,7 +154,7 @@ def test_only_is_respected(trained):
 def test_choices_keep_couplings():
     p = policy()
     bs = p.choices(TOUCH_REACH.text, TOUCH_REACH)
-    assert len(bs) == 9
+    assert len(bs) == 3
     assert all(DEXTER.sensors[b["touch.sensor"]].coupled == b["touch.effector"] for b in bs)
 
 

@@ -6,8 +6,10 @@ LANGUAGE.md s.7.4): ``touch(f, hand) <| reach(x, arm)`` has the slots ``touch.se
 ``touch.effector``, ``reach.sensor`` and ``reach.effector``. Typing comes from the checker (each
 slot lists its candidates); couplings hold within each primitive: a sensor coupled to an effector
 goes only with that effector, so ``touch(f, hand)`` with ``hand_left`` binds ``f_hand_left``.
-No relation between different primitives is assumed (the robot description declares none), so
-``touch(f, hand) <| reach(x, arm)`` has 3 x 3 bindings; the procedural policy learns which work.
+Mounts relate primitives: a hand mounted on an arm goes with that arm in one action
+(``mount`` in the robot description), so ``touch(f, hand) <| reach(x, arm)`` has the 3
+bindings left/left, right/right, both/both. The enumeration is the interpreter's
+(:func:`cbl.runtime.binding.compatible_bindings`), so both agree on what can be bound.
 
 Stage restriction (``only``, LANGUAGE.md s.6): a slot whose candidates include some resource
 named by ``only`` must be bound to one of those; a slot ``only`` names none of is free. So
@@ -17,13 +19,13 @@ named by ``only`` must be bound to one of those; a slot ``only`` names none of i
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 from typing import Collection, Mapping, Sequence, Union
 
 from cbl.errors import CblRuntimeError
 from cbl.lang.checked import ControllerAction, PrimitiveDef
 from cbl.robot import Robot
+from cbl.runtime.binding import compatible_bindings
 
 Binding = dict[str, str]
 ActionLike = Union[ControllerAction, Sequence[PrimitiveDef]]
@@ -50,11 +52,10 @@ class ActionChoices:
             raise CblRuntimeError("procedural choices need a controller action (its primitives)")
         slots = tuple(s for p in prims for s in _open_slots(p))
         values, labels = [], []
-        for pairs in itertools.product(*(_pairs(p, robot) for p in prims)):
+        for pairs in compatible_bindings(ControllerAction(prims), robot):
             values.append(tuple(r for p, pair in zip(prims, pairs)
                                 for r, slot in zip(pair, (p.sensor, p.effector)) if not slot.bound))
-            labels.append(" <| ".join(f"{p.potential}({s}, {e})"
-                                      for p, (s, e) in zip(prims, pairs)))
+            labels.append(" <| ".join(f"{p.potential}({s}, {e})" for p, (s, e) in zip(prims, pairs)))
         return cls(slots, tuple(values), tuple(labels))
 
     def __len__(self) -> int:
@@ -88,13 +89,3 @@ class ActionChoices:
 def _open_slots(p: PrimitiveDef) -> list[OpenSlot]:
     return [OpenSlot(f"{p.potential}.{role}", slot.candidates)
             for role, slot in (("sensor", p.sensor), ("effector", p.effector)) if not slot.bound]
-
-
-def _pairs(p: PrimitiveDef, robot: Robot) -> list[tuple[str, str]]:
-    """The (sensor, effector) pairs of one primitive that respect couplings."""
-    out = []
-    for s in p.sensor.candidates:
-        sensor = robot.sensors.get(s)
-        coupled = sensor.coupled if sensor is not None else None
-        out += [(s, e) for e in p.effector.candidates if coupled is None or coupled == e]
-    return out

@@ -76,10 +76,14 @@ def trailing_mean(x: np.ndarray, window: int = 10) -> np.ndarray:
 
 
 def episodes_to(curve: Curve, level: float, start: int = 0, window: int = 10) -> int | None:
-    """Episodes from ``start`` until the trailing mean first reaches ``level``."""
-    tm = trailing_mean(curve.mean, window)
-    hits = np.flatnonzero(tm[start:] >= level)
-    return int(hits[0]) + 1 if len(hits) else None
+    """Episodes from ``start`` until the mean over the last ``window`` episodes (all after
+    ``start``) first reaches ``level``; None if it never does."""
+    seg = curve.mean[start:]
+    if len(seg) < window:
+        return None
+    tm = trailing_mean(seg, window)[window - 1:]
+    hits = np.flatnonzero(tm >= level)
+    return int(hits[0]) + window if len(hits) else None
 
 
 def summary_of(curve: Curve, window: int = 10) -> dict[str, Any]:
