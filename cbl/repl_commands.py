@@ -1,0 +1,200 @@
+"""The REPL's ``:commands``: a table of name -> handler, usage and one line of help.
+
+Each handler takes the REPL, the argument text and where it was typed; it prints through
+``repl.say`` and raises :class:`CblError` for anything wrong, which the REPL shows and goes on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Callable
+
+from cbl.errors import CblUsageError, did_you_mean
+from cbl.repl_live import action_symbols
+from cbl.repl_policy import policy_lines
+
+if TYPE_CHECKING:
+    from cbl.repl import Repl
+
+Handler = Callable[["Repl", "Typed"], None]
+
+
+@dataclass(frozen=True)
+class Typed:
+    """A command as typed: its argument, the whole line, and where the argument starts."""
+
+    arg: str
+    line: str
+    column: int  # of ``arg`` in ``line``, from 1
+    label: str  # the input's name for error locations: <repl:N>
+
+
+@dataclass(frozen=True)
+class Command:
+    handler: Handler
+    usage: str
+    doc: str
+
+
+def _load(repl: "Repl", t: Typed) -> None:
+    path = _needs(t, ":load FILE")
+    if not Path(path).is_file():
+        raise CblUsageError(f"no such file: {path}")
+    dropped = repl.session.load(path)
+    c = repl.session.checked
+    repl.say(f"loaded {path}: {_summary(c)}")
+    if dropped:
+        repl.say(f"dropped the typed declarations that no longer check: {', '.join(dropped)}")
+
+
+def _check(repl: "Repl", t: Typed) -> None:
+    c = repl.session.check()
+    repl.say(f"ok: {_summary(c)}")
+
+
+def _scene(repl: "Repl", t: Typed) -> None:
+    robot = _robot(repl)
+    if not t.arg:
+        width = max((len(n) for n in robot.scenes), default=0)
+        repl.say(f"scenes of {robot.name}:")
+        for name, sc in robot.scenes.items():
+            repl.say(f"  {name:<{width}}  {sc.doc}".rstrip())
+        return
+    parts = t.arg.split()
+    if len(parts) > 2 or (len(parts) == 2 and not parts[1].lstrip("-").isdigit()):
+        raise CblUsageError("usage: :scene NAME [SEED]")
+    seed = int(parts[1]) if len(parts) == 2 else None
+    repl.say(repl.live.reset(robot, parts[0], seed))
+
+
+def _run(repl: "Repl", t: Typed) -> None:
+    what = _needs(t, ":run PROGRAM-OR-ACTION")
+    _robot(repl)
+    session = repl.session
+    if what in session.checked.programs:
+        report = repl.live.run(session.checked, what)
+        checked = session.checked
+    else:
+        name = f"_repl_{session.inputs}"
+        checked = session.with_action(what, t.label, t.line, t.column, name)
+        report = repl.live.run(checked, name, action=True)
+        for key, symbol in action_symbols(report, checked):
+            repl.say(f"{key}: {symbol}  ({report.ending}, {report.result.ticks} ticks, "
+                     f"t = {report.time:.2f} s)")
+    if report.result.outcome == "stopped":
+        repl.say(f"stopped at t = {report.time:.2f} s")
+    if report.plant_status:
+        repl.say(f"plant: {report.plant_status} (:scene resets it)")
+
+
+def _state(repl: "Repl", t: Typed) -> None:
+    for line in repl.live.state_lines(repl.session.checked):
+        repl.say(line)
+
+
+def _policy(repl: "Repl", t: Typed) -> None:
+    programs = repl.session.checked.programs
+    last = repl.live.last
+    name = t.arg or (last.program if last and last.program in programs else None) \
+        or (list(programs)[-1] if programs else None)
+    if name is None:
+        raise CblUsageError("no program declared yet")
+    if name not in programs:
+        raise CblUsageError(f"unknown program '{name}'{did_you_mean(name, list(programs))}")
+    kept = repl.live.learners.get(name)
+    learner = kept[1] if kept and kept[0] == programs[name] else None
+    for line in policy_lines(programs[name], learner):
+        repl.say(line)
+
+
+def _record(repl: "Repl", t: Typed) -> None:
+    if not t.arg:
+        target = repl.live.record_target
+        repl.say(f"recording to {target}" if target else "not recording (:record FILE.rrd)")
+        return
+    if t.arg == "off":
+        done = repl.live.close_recording()
+        repl.say(f"recording saved: {done}" if done else "not recording")
+        return
+    _check_target(t.arg)
+    done = repl.live.close_recording()
+    if done:
+        repl.say(f"recording saved: {done}")
+    repl.live.record(t.arg)
+    repl.say(f"recording the next runs to {t.arg}")
+
+
+def _help(repl: "Repl", t: Typed) -> None:
+    if t.arg:
+        cmd = COMMANDS.get(":" + t.arg.lstrip(":"))
+        if cmd is None:
+            raise CblUsageError(f"no command :{t.arg.lstrip(':')}"
+                                f"{did_you_mean(t.arg.lstrip(':'), [c[1:] for c in COMMANDS])}")
+        repl.say(f"{cmd.usage}\n    {cmd.doc}")
+        return
+    repl.say("Type declarations (potential ..., program name { ... }) to add them; they are "
+             "checked at once.\nCommands:")
+    width = max(len(c.usage) for c in COMMANDS.values())
+    for c in COMMANDS.values():
+        repl.say(f"  {c.usage:<{width}}  {c.doc}")
+    repl.say("Ctrl-C stops a run; Ctrl-D or :quit leaves.")
+
+
+def _quit(repl: "Repl", t: Typed) -> None:
+    repl.done = True
+
+
+COMMANDS: dict[str, Command] = {
+    ":load": Command(_load, ":load FILE", "load a .cbl file in place of the loaded one"),
+    ":check": Command(_check, ":check", "check the file and the typed declarations again"),
+    ":scene": Command(_scene, ":scene [NAME [SEED]]", "reset the plant into a scene (no name: list them)"),
+    ":run": Command(_run, ":run PROGRAM|ACTION",
+                    "run a program, or one action such as reach(x_sat, arm_left), on the plant"),
+    ":state": Command(_state, ":state", "the predicates, sensors and context now"),
+    ":policy": Command(_policy, ":policy [PROGRAM]", "a program's rules and what it has learned"),
+    ":record": Command(_record, ":record [FILE.rrd|URL|off]", "record the next runs to Rerun"),
+    ":help": Command(_help, ":help [COMMAND]", "this help"),
+    ":quit": Command(_quit, ":quit", "leave (Ctrl-D too)"),
+}
+ALIASES = {":q": ":quit", ":exit": ":quit", ":h": ":help", ":?": ":help"}
+
+
+def find(name: str) -> Command:
+    cmd = COMMANDS.get(ALIASES.get(name, name))
+    if cmd is None:
+        raise CblUsageError(f"unknown command {name}{did_you_mean(name, list(COMMANDS))}; "
+                            ":help lists them")
+    return cmd
+
+
+def _needs(t: Typed, usage: str) -> str:
+    if not t.arg:
+        raise CblUsageError(f"usage: {usage}")
+    return t.arg
+
+
+def _robot(repl: "Repl"):
+    robot = repl.session.checked.robot
+    if robot is None:
+        raise CblUsageError("no robot: :load a file, or declare `robot NAME`")
+    return robot
+
+
+def _summary(c) -> str:
+    robot = f"robot {c.robot.name}" if c.robot else "no robot"
+    return (f"{robot}; {len(c.potentials)} potential(s), {len(c.programs)} program(s), "
+            f"{len(c.experiments)} experiment(s)")
+
+
+def _check_target(target: str) -> None:
+    """A file target's problems now, not at the next run (URLs and spawn are tried then)."""
+    from cbl.record.target import kind_of
+
+    if kind_of(target) != "file":
+        return
+    p = Path(target)
+    if p.suffix != ".rrd":
+        raise CblUsageError(f"cannot record to '{target}': not a .rrd file")
+    if not p.parent.is_dir():
+        raise CblUsageError(f"cannot record to '{target}': folder '{p.parent}' does not exist")

@@ -1,0 +1,101 @@
+"""What the REPL can complete: commands, and the names the loaded robot and program declare.
+
+Plain functions of the text before the cursor and the session's checked program, so they are
+tested without a terminal; :mod:`cbl.repl_prompt` hands them to prompt_toolkit.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+from cbl.lang.checked import CheckedProgram
+from cbl.lang.grammar import KEYWORDS
+
+_WORD = re.compile(r"[A-Za-z0-9_]*$")
+_COMMAND = re.compile(r"^\s*(:[A-Za-z_]*)$")
+_ARGUMENT = re.compile(r"^\s*(:[A-Za-z_]+)\s+(.*)$")
+PATH_EXTENSIONS = {":load": (".cbl",), ":record": (".rrd",)}
+
+
+@dataclass(frozen=True)
+class Completion:
+    text: str  # replaces the last ``length`` characters before the cursor
+    length: int
+    meta: str = ""
+
+
+def names(checked: CheckedProgram) -> dict[str, str]:
+    """Every name the session knows -> what it is (``sensor x``, ``potential x -> theta``...)."""
+    out: dict[str, str] = {}
+    robot = checked.robot
+    if robot is not None:
+        out.update({n: "type" for n in robot.types})
+        out.update({n: f"sensor {s.type}" for n, s in robot.sensors.items()})
+        out.update({n: f"effector {e.type}" for n, e in robot.effectors.items()})
+        out.update({n: "class {" + ", ".join(m) + "}" for n, m in robot.classes.items()})
+        out.update({n: f"feature ({f.kind})" for n, f in robot.features.items()})
+        out.update({n: "scene" for n in robot.scenes})
+    out.update({n: f"potential {p.cit} -> {p.cot}" for n, p in checked.potentials.items()})
+    out.update({n: "program" for n in checked.programs})
+    out.update({n: "experiment" for n in checked.experiments})
+    return out
+
+
+def lexer_kinds(checked: CheckedProgram) -> dict[str, str]:
+    """Names -> the highlighting kind of :func:`cbl.repl_lexer.tokens`."""
+    return {n: meta.split()[0] if meta.split()[0] in ("potential", "program") else "resource"
+            for n, meta in names(checked).items()}
+
+
+def complete(before: str, checked: CheckedProgram, commands: Mapping[str, str],
+             cwd: str | os.PathLike | None = None) -> list[Completion]:
+    """Completions of the text before the cursor."""
+    m = _COMMAND.match(before)
+    if m:
+        typed = m.group(1)
+        return [Completion(c, len(typed), doc) for c, doc in commands.items() if c.startswith(typed)]
+    m = _ARGUMENT.match(before)
+    if m and m.group(1) in PATH_EXTENSIONS:
+        return _paths(m.group(2), PATH_EXTENSIONS[m.group(1)], cwd)
+    word = _WORD.search(before).group()  # type: ignore[union-attr]
+    if m and m.group(1) == ":help":
+        return [Completion(c[1:], len(word), d) for c, d in commands.items() if c[1:].startswith(word)]
+    known = names(checked)
+    if m and m.group(1) == ":scene":
+        pool = {n: d for n, d in known.items() if d == "scene"}
+    elif m and m.group(1) == ":policy":
+        pool = {n: d for n, d in known.items() if d == "program"}
+    elif m and m.group(1) == ":run":
+        pool = {n: d for n, d in known.items() if not d.startswith(("scene", "experiment", "feature"))}
+    else:
+        pool = {**{k: "keyword" for k in sorted(KEYWORDS)}, **known}
+    if not word and not (m and m.group(1) in (":scene", ":policy", ":run")):
+        return []
+    return [Completion(n + ("(" if d.startswith("potential") and m else ""), len(word), d)
+            for n, d in pool.items() if n.startswith(word) and n != word]
+
+
+def _paths(typed: str, extensions: tuple[str, ...], cwd: str | os.PathLike | None) -> list[Completion]:
+    """Folders and files with the right extension under what was typed."""
+    base = Path(cwd) if cwd is not None else Path.cwd()
+    head, _, tail = typed.rpartition("/")
+    folder = (base / head) if head else base
+    if typed.startswith("/"):
+        folder = Path(head or "/")
+    try:
+        entries = sorted(os.scandir(folder), key=lambda e: e.name)
+    except OSError:
+        return []
+    out = []
+    for e in entries:
+        if not e.name.startswith(tail) or (e.name.startswith(".") and not tail.startswith(".")):
+            continue
+        if e.is_dir():
+            out.append(Completion(e.name + "/", len(tail), "folder"))
+        elif e.name.endswith(extensions):
+            out.append(Completion(e.name, len(tail), "file"))
+    return out

@@ -1,0 +1,257 @@
+"""The moving half of a REPL session: the plant, the runs on it, the recording.
+
+The plant is made on first use (``mujoco`` is imported only then) and lives on between runs:
+``:run`` continues from wherever the last run left the robot, ``:scene`` resets it. Each run
+gets a fresh interpreter (so its predicates start at ``X``) sharing the session's sampled
+references and, per learning program, one learner that keeps learning over the runs.
+Ctrl-C during a run asks the interpreter to stop at the next tick; a second one interrupts.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from cbl.errors import CblUsageError
+from cbl.lang.checked import CheckedProgram, ControllerAction, ProgramDef
+from cbl.repl_printer import RunPrinter
+from cbl.robot import Robot
+from cbl.runtime.params import RunParams
+from cbl.runtime.results import ProgramResult
+
+RECORD_EVERY = 2  # ticks per recorded row, as `cbl run`
+
+
+@dataclass(frozen=True)
+class RunReport:
+    """One finished run: what ran, how it ended, each controller's symbol after it."""
+
+    program: str
+    label: str  # the program's name, or the one action's text
+    ending: str  # the program's outcome, or why the one action ended (settled, budget, ...)
+    result: ProgramResult
+    symbols: dict[str, str]
+    time: float
+    plant_status: str | None
+
+
+class Live:
+    def __init__(self, plant_kind: str = "mujoco", *, scene: str | None = None, seed: int = 0,
+                 action_ticks: int = 3000, write: Callable[[str], None] = print):
+        self.plant_kind, self.first_scene, self.seed = plant_kind, scene, seed
+        self.action_ticks = action_ticks
+        self.write = write
+        self.plant: Any = None
+        self.robot: Robot | None = None
+        self.scene: str | None = None
+        self.scene_seed = seed
+        self.resets = 0
+        self.memory: dict[str, Any] = {}
+        self.learners: dict[str, tuple[ProgramDef, Any]] = {}
+        self.last: RunReport | None = None
+        self.record_target: str | None = None
+        self.recorder: Any = None
+
+    # --- the plant --------------------------------------------------------------------------
+
+    def plant_for(self, robot: Robot) -> Any:
+        """The session's plant for ``robot``, made and reset into the first scene if needed."""
+        if self._make(robot):
+            self._reset(self.first_scene, None)
+        return self.plant
+
+    def reset(self, robot: Robot, scene: str | None, seed: int | None = None) -> str:
+        """Reset the plant into ``scene``; the seed defaults to a new one per reset."""
+        if scene is not None and scene not in robot.scenes:
+            from cbl.errors import did_you_mean
+
+            raise CblUsageError(f"robot {robot.name} has no scene '{scene}'"
+                                f"{did_you_mean(scene, list(robot.scenes))}")
+        self._make(robot)
+        return self._reset(scene, seed)
+
+    def _make(self, robot: Robot) -> bool:
+        if self.plant is not None and self.robot is not None and self.robot.path == robot.path:
+            return False
+        from cbl.plants import make_plant
+
+        if self.plant is not None:  # another robot: the recording of this one ends
+            saved = self.close_recording()
+            if saved:
+                self.write(f"recording saved: {saved} (the robot changed)")
+        self.plant, self.robot = None, None
+        self.plant, self.robot = make_plant(self.plant_kind, robot), robot
+        self.memory.clear()
+        self.learners.clear()
+        self.resets = 0
+        return True
+
+    def _reset(self, scene: str | None, seed: int | None) -> str:
+        seed = self.seed + self.resets if seed is None else seed
+        self.plant.reset(scene, seed)
+        self.scene, self.scene_seed = scene, seed
+        self.last = None
+        if self.recorder is not None:
+            self.recorder.on_episode_start(self.resets, scene, seed)
+        self.resets += 1
+        return f"{self.plant_kind} plant, scene {scene or '(default)'}, seed {seed}"
+
+    # --- runs -------------------------------------------------------------------------------
+
+    def run(self, checked: CheckedProgram, program: str, *, action: bool = False) -> RunReport:
+        """Run ``program`` of ``checked`` from where the plant is; ``action``: it is a
+        one-action program, so its own lines stay out of the printout."""
+        if checked.robot is None:
+            raise CblUsageError("no robot to run on: :load a file, or declare `robot NAME`")
+        plant = self.plant_for(checked.robot)
+        from cbl.learn.trial import interpreter_for
+
+        observers: list[Any] = [RunPrinter(self.write, quiet=(program,) if action else ())]
+        recorder = self._recorder(checked, program)
+        if recorder is not None:
+            observers.append(recorder)
+        params = RunParams(action_ticks=self.action_ticks) if action else RunParams()
+        learner = self._learner(checked, program)
+        interp = interpreter_for(checked, plant, learner, params=params, observers=tuple(observers))
+        with _stop_on_interrupt(interp):
+            result = interp.run_program(program)
+        if learner.procedural is not None:
+            learner.procedural.fit()
+        if recorder is not None:
+            recorder.flush()
+        label, ending = program, result.outcome
+        if action:
+            label = checked.programs[program].actions[0].text
+            if result.transitions and result.outcome != "stopped":
+                ending = result.transitions[-1].reason
+        self.last = RunReport(program, label, ending, result, interp.symbols(), float(plant.time),
+                              plant.status())
+        return self.last
+
+    def _learner(self, checked: CheckedProgram, program: str) -> Any:
+        from cbl.learn.trial import new_learner
+
+        prog = checked.programs[program]
+        kept = self.learners.get(program)
+        if kept is not None and kept[0] == prog:
+            return kept[1]
+        rng = np.random.default_rng([self.seed, len(self.learners)])
+        learner = new_learner(checked, program, rng)
+        learner.memory = self.memory  # sampled references carry over between runs
+        if prog.learn is not None or prog.procedural is not None:
+            self.learners[program] = (prog, learner)
+        return learner
+
+    # --- recording --------------------------------------------------------------------------
+
+    def record(self, target: str) -> None:
+        """Record the runs from now on to ``target`` (opened at the next run)."""
+        self.close_recording()
+        self.record_target = target
+
+    def _recorder(self, checked: CheckedProgram, program: str) -> Any:
+        if self.record_target is None or self.recorder is not None:
+            return self.recorder
+        from cbl.record import Recorder
+
+        try:
+            self.recorder = Recorder(self.record_target, checked=checked, program=program,
+                                     plant=self.plant, every=RECORD_EVERY, app_id="cbl-repl")
+        except CblUsageError:
+            self.record_target = None
+            raise
+        return self.recorder
+
+    def close_recording(self) -> str | None:
+        """Finish the recording; returns where it went, if anywhere."""
+        target, rec = self.record_target, self.recorder
+        self.record_target, self.recorder = None, None
+        if rec is not None:
+            rec.close()
+            return str(rec.target)
+        return None
+
+    # --- state ------------------------------------------------------------------------------
+
+    def state_lines(self, checked: CheckedProgram) -> list[str]:
+        if self.plant is None:
+            return ["no plant yet: :scene NAME or :run makes one"]
+        plant, robot = self.plant, self.robot
+        out = [f"{self.plant_kind} plant of robot {robot.name}, scene {self.scene or '(default)'} "
+               f"(seed {self.scene_seed}), t = {float(plant.time):.2f} s"]
+        status = plant.status()
+        if status:
+            out.append(f"plant: {status} (:scene resets it)")
+        out += self._run_lines(checked)
+        out.append("sensors:")
+        width = max((len(n) for n in robot.sensors), default=0)
+        for name in robot.sensors:
+            value = plant.signal(name)
+            out.append(f"  {name:<{width}}  {_vector(value) if value is not None else '-  (no target)'}")
+        context = plant.context()
+        if context:
+            out.append("context:")
+            for k, v in context.items():
+                out.append(f"  {k} = {_vector(v) if not isinstance(v, str) else v}")
+        return out
+
+    def _run_lines(self, checked: CheckedProgram) -> list[str]:
+        last = self.last
+        if last is None:
+            return ["predicates: none yet (nothing has run since the reset)"]
+        out = [f"predicates after {last.label} ({last.ending}):"]
+        width = max((len(k) for k in last.symbols), default=0)
+        out += [f"  {k:<{width}}  {s}" for k, s in last.symbols.items()]
+        prog = checked.programs.get(last.program)
+        top = [t for t in last.result.transitions if t.depth == 0]
+        if prog is not None and prog.state and top:
+            names = ", ".join(i.name for i in prog.state)
+            out.append(f"state of {prog.name}: ({names}) = ({', '.join(top[-1].next_state)})")
+        return out
+
+
+def action_symbols(report: RunReport, checked: CheckedProgram) -> list[tuple[str, str]]:
+    """The last action's controllers and their symbols, for a one-action run."""
+    from cbl.runtime.interpreter import controller_key
+
+    top = [t for t in report.result.transitions if t.depth == 0]
+    prog = checked.programs[report.program]
+    action = prog.actions[0]
+    if not top or not isinstance(action, ControllerAction):
+        return []
+    keys = [controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, top[-1].binding)]
+    return [(k, report.symbols.get(k, "X")) for k in keys]
+
+
+def _vector(v: Any) -> str:
+    a = np.ravel(np.asarray(v, dtype=float))
+    if a.size == 1:
+        return f"{a[0]:.4g}"
+    return "[" + ", ".join(f"{x:.4g}" for x in a) + "]"
+
+
+@contextmanager
+def _stop_on_interrupt(interp: Any) -> Iterator[None]:
+    """Ctrl-C stops the run at the next tick; a second Ctrl-C interrupts at once."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    presses = 0
+
+    def handler(signum: int, frame: object) -> None:
+        nonlocal presses
+        presses += 1
+        if presses > 1:
+            raise KeyboardInterrupt
+        interp.stop()
+
+    old = signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)

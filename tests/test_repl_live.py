@@ -1,0 +1,135 @@
+"""The REPL's live half on the planar plant: the plant made on first use and kept between runs,
+scenes and their seeds, learners that go on learning, :state, recording to a .rrd, the printer."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cbl.errors import CblUsageError
+from cbl.lang.load import load_program
+from cbl.record import paths as P
+from cbl.record.readback import read_recording
+from cbl.repl import Repl, run_lines
+from cbl.repl_live import Live, action_symbols
+from cbl.repl_printer import RunPrinter
+from cbl.repl_session import Session
+from cbl.runtime.observer import PrimitiveSample, TickView
+
+PLANAR = Path(__file__).parent / "programs" / "planar.cbl"
+
+
+@pytest.fixture(scope="module")
+def checked():
+    return load_program(PLANAR)
+
+
+def live(**kw) -> tuple[Live, list[str]]:
+    lines: list[str] = []
+    return Live("planar", write=lines.append, **kw), lines
+
+
+def test_plant_is_made_on_first_use_and_kept(checked):
+    lv, _ = live(scene="front")
+    assert lv.plant is None
+    plant = lv.plant_for(checked.robot)
+    assert lv.scene == "front" and lv.plant_for(checked.robot) is plant
+
+
+def test_runs_continue_from_where_the_plant_is(checked):
+    lv, _ = live(scene="front")
+    first = lv.run(checked, "reach_only")
+    assert first.result.outcome == "goal"
+    t = first.time
+    second = lv.run(checked, "reach_only")
+    assert second.time > t  # no reset in between
+    assert second.result.ticks < first.result.ticks  # the arm was already at the target
+
+
+def test_scene_seeds_advance_unless_given(checked):
+    lv, _ = live(seed=5)
+    lv.plant_for(checked.robot)
+    assert lv.scene_seed == 5
+    lv.reset(checked.robot, "front")
+    a = lv.plant.target_position.copy()
+    assert lv.scene_seed == 6
+    lv.reset(checked.robot, "front", 6)
+    assert np.array_equal(lv.plant.target_position, a)
+    with pytest.raises(CblUsageError, match="no scene 'frnt'; did you mean front"):
+        lv.reset(checked.robot, "frnt")
+
+
+def test_one_action_run_reports_its_controllers(checked):
+    s = Session()
+    s.load(PLANAR)
+    c = s.with_action("touch(f, hand) <| reach(x, arm)", "<repl:1>", "", 6, "_repl_1")
+    lv, lines = live(scene="front")
+    report = lv.run(c, "_repl_1", action=True)
+    assert report.label == "touch(f, hand) <| reach(x, arm)" and report.ending == "settled"
+    assert action_symbols(report, c) == [("touch(f_hand, hand)", "1"), ("reach(x_sat, arm)", "1")]
+    assert lines[0] == "running touch(f, hand) <| reach(x, arm)  [f_hand -> hand, x_sat -> arm]"
+    assert not any("_repl_1" in line for line in lines)  # the made-up program stays out of sight
+
+
+def test_learning_goes_on_over_runs(checked):
+    lv, _ = live(scene="hidden")
+    lv.run(checked, "learn_reach_touch")
+    prog, learner = lv.learners["learn_reach_touch"]
+    seen = len(learner.table.states())
+    lv.reset(checked.robot, "front")
+    lv.run(checked, "learn_reach_touch")
+    assert lv.learners["learn_reach_touch"][1] is learner
+    assert len(learner.table.states()) >= seen > 0
+
+
+def test_state_lines(checked):
+    lv, _ = live(scene="front")
+    assert lv.state_lines(checked) == ["no plant yet: :scene NAME or :run makes one"]
+    lv.run(checked, "reach_touch")
+    text = "\n".join(lv.state_lines(checked))
+    assert "planar plant of robot planar, scene front (seed 0)" in text
+    assert "predicates after reach_touch (goal):" in text
+    assert "state of reach_touch: (saccade_track, reach, touch) = (X, 1, 1)" in text
+    assert "f_hand" in text and "locale = " in text
+
+
+def test_printer_prints_changes_only():
+    lines: list[str] = []
+    pr = RunPrinter(lines.append)
+
+    def tick(t: float, symbol: str) -> None:
+        pr.on_tick(TickView(0, t, "p", (), "reach(x, arm)",
+                            (PrimitiveSample("reach(x_sat, arm)", "reach", 1.0, 0.0, symbol),)))
+
+    for t, s in [(0.01, "0"), (0.02, "0"), (0.03, "1"), (0.04, "1")]:
+        tick(t, s)
+    assert [line.split("s  ", 1)[1] for line in lines] == ["reach(x_sat, arm): X -> 0",
+                                                          "reach(x_sat, arm): 0 -> 1"]
+
+
+def test_recording_the_runs(tmp_path):
+    path = tmp_path / "session.rrd"
+    out, err = io.StringIO(), io.StringIO()
+    repl = Repl(plant="planar", out=out, err=err)
+    repl.start(str(PLANAR), record=str(path))
+    run_lines(repl, [":scene front", ":run reach(x_sat, arm)", ":scene hidden", ":run reach_touch"])
+    assert err.getvalue() == ""
+    assert f"recording saved: {path}" in out.getvalue()
+    rec = read_recording(path)
+    _, pred = rec[P.controller("reach(x_sat, arm)", "predicate")].scalars()
+    assert pred[-1] == 1.0
+    assert {"/log/reach_touch", "/log/saccade_track"} <= set(rec.entities)
+    episodes = rec["/log/episode"].values("TextLog:text")
+    assert any("scene hidden" in str(e) for e in episodes)  # :scene starts a new episode
+
+
+def test_record_target_checked_at_once(tmp_path):
+    out, err = io.StringIO(), io.StringIO()
+    repl = Repl(plant="planar", out=out, err=err)
+    repl.start(str(PLANAR))
+    run_lines(repl, [f":record {tmp_path}/nope/x.rrd", f":record {tmp_path}/x.txt", ":record"])
+    assert "folder" in err.getvalue() and "not a .rrd file" in err.getvalue()
+    assert "not recording" in out.getvalue()
