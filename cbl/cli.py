@@ -16,7 +16,7 @@ from types import ModuleType
 from cbl import __version__
 from cbl.errors import CblError, CblUsageError
 
-COMMANDS = ("check", "fmt", "learn", "run", "query")
+COMMANDS = ("check", "fmt", "learn", "run", "query", "repl")
 
 
 def main(argv: list[str] | None = None) -> int:
