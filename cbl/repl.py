@@ -128,11 +128,17 @@ class Repl:
 
 
 def run_lines(repl: Repl, lines: Iterable[str]) -> int:
-    """Feed ``lines`` (a pipe, a script) to ``repl``; 1 if any input failed, else 0."""
-    for line in lines:
-        repl.feed(line.rstrip("\r\n"))
-        if repl.done:
-            break
+    """Feed ``lines`` (a pipe, a script) to ``repl``; 1 if any input failed, else 0; 130 when
+    interrupted between lines (the recording is saved all the same)."""
+    try:
+        for line in lines:
+            repl.feed(line.rstrip("\r\n"))
+            if repl.done:
+                break
+    except KeyboardInterrupt:
+        repl.block.clear()
+        repl.finish()
+        return 130
     repl.finish()
     return 1 if repl.errors else 0
 
@@ -175,7 +181,7 @@ def main(file: str | None = None, *, plant: str = "mujoco", scene: str | None = 
     """``cbl repl``: interactive on a terminal, line by line from a pipe."""
     stdin = stdin or sys.stdin
     repl = Repl(plant=plant, scene=scene, seed=seed, action_ticks=action_ticks, debug=debug)
-    interactive = stdin.isatty() and sys.stdout.isatty()
+    interactive = stdin.isatty()
     if interactive:
         repl.say(BANNER)
     repl.start(file, record)

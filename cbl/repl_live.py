@@ -61,23 +61,25 @@ class Live:
 
     def plant_for(self, robot: Robot) -> Any:
         """The session's plant for ``robot``, made and reset into the first scene if needed."""
-        if self._make(robot):
+        if not self._same(robot):
+            if self.first_scene is not None:
+                _check_scene(robot, self.first_scene, "--scene: ")
+            self._make(robot)
             self._reset(self.first_scene, None)
         return self.plant
 
     def reset(self, robot: Robot, scene: str | None, seed: int | None = None) -> str:
         """Reset the plant into ``scene``; the seed defaults to a new one per reset."""
-        if scene is not None and scene not in robot.scenes:
-            from cbl.errors import did_you_mean
-
-            raise CblUsageError(f"robot {robot.name} has no scene '{scene}'"
-                                f"{did_you_mean(scene, list(robot.scenes))}")
-        self._make(robot)
+        if scene is not None:
+            _check_scene(robot, scene)
+        if not self._same(robot):
+            self._make(robot)
         return self._reset(scene, seed)
 
-    def _make(self, robot: Robot) -> bool:
-        if self.plant is not None and self.robot is not None and self.robot.path == robot.path:
-            return False
+    def _same(self, robot: Robot) -> bool:
+        return self.plant is not None and self.robot is not None and self.robot.path == robot.path
+
+    def _make(self, robot: Robot) -> None:
         from cbl.plants import make_plant
 
         if self.plant is not None:  # another robot: the recording of this one ends
@@ -89,7 +91,6 @@ class Live:
         self.memory.clear()
         self.learners.clear()
         self.resets = 0
-        return True
 
     def _reset(self, scene: str | None, seed: int | None) -> str:
         seed = self.seed + self.resets if seed is None else seed
@@ -226,6 +227,14 @@ def action_symbols(report: RunReport, checked: CheckedProgram) -> list[tuple[str
         return []
     keys = [controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, top[-1].binding)]
     return [(k, report.symbols.get(k, "X")) for k in keys]
+
+
+def _check_scene(robot: Robot, scene: str, prefix: str = "") -> None:
+    if scene not in robot.scenes:
+        from cbl.errors import did_you_mean
+
+        raise CblUsageError(f"{prefix}robot {robot.name} has no scene '{scene}'"
+                            f"{did_you_mean(scene, list(robot.scenes))}")
 
 
 def _vector(v: Any) -> str:

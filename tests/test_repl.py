@@ -170,3 +170,31 @@ def test_cbl_repl_sigint_during_run(tmp_path):
     assert "forever: stopped" in out, err
     assert "policy (first match wins):" in out  # the session went on after the stop
     assert p.returncode == 0, err
+
+
+def test_run_reach_on_dexter_in_mujoco(programs_dir):
+    out, err = io.StringIO(), io.StringIO()
+    repl = Repl(plant="mujoco", scene="small_front", out=out, err=err)
+    repl.start(str(programs_dir / "reach_touch.cbl"))
+    assert repl.live.plant is None  # made lazily, at the first run
+    status = run_lines(repl, [":run reach(x_sat, arm_left)"])
+    assert status == 0, err.getvalue()
+    assert type(repl.live.plant).__module__.startswith("cbl.sim")
+    lines = out.getvalue().splitlines()
+    assert any(line.strip().startswith("t=") and line.endswith("reach(x_sat, arm_left): 0 -> 1")
+               for line in lines)
+    assert any(line.startswith("reach(x_sat, arm_left): 1  (settled") for line in lines)
+
+
+def test_mujoco_and_rerun_are_imported_only_when_used():
+    code = (
+        "import io, sys\n"
+        "from cbl.repl import Repl, run_lines\n"
+        "r = Repl(plant='planar', out=io.StringIO(), err=io.StringIO())\n"
+        f"r.start({str(PLANAR)!r})\n"
+        "run_lines(r, ['potential foo : x -> theta = quadratic()', ':run reach(x_sat, arm)', ':state'])\n"
+        "assert r.errors == 0\n"
+        "print(sorted(m for m in ('mujoco', 'rerun', 'prompt_toolkit') if m in sys.modules))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"

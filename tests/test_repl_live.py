@@ -1,5 +1,5 @@
 """The REPL's live half on the planar plant: the plant made on first use and kept between runs,
-scenes and their seeds, learners that go on learning, :state, recording to a .rrd, the printer."""
+scenes and their seeds, learners that go on learning, :state, recording to a .rrd."""
 
 from __future__ import annotations
 
@@ -15,9 +15,7 @@ from cbl.record import paths as P
 from cbl.record.readback import read_recording
 from cbl.repl import Repl, run_lines
 from cbl.repl_live import Live, action_symbols
-from cbl.repl_printer import RunPrinter
 from cbl.repl_session import Session
-from cbl.runtime.observer import PrimitiveSample, TickView
 
 PLANAR = Path(__file__).parent / "programs" / "planar.cbl"
 
@@ -96,20 +94,6 @@ def test_state_lines(checked):
     assert "f_hand" in text and "locale = " in text
 
 
-def test_printer_prints_changes_only():
-    lines: list[str] = []
-    pr = RunPrinter(lines.append)
-
-    def tick(t: float, symbol: str) -> None:
-        pr.on_tick(TickView(0, t, "p", (), "reach(x, arm)",
-                            (PrimitiveSample("reach(x_sat, arm)", "reach", 1.0, 0.0, symbol),)))
-
-    for t, s in [(0.01, "0"), (0.02, "0"), (0.03, "1"), (0.04, "1")]:
-        tick(t, s)
-    assert [line.split("s  ", 1)[1] for line in lines] == ["reach(x_sat, arm): X -> 0",
-                                                          "reach(x_sat, arm): 0 -> 1"]
-
-
 def test_recording_the_runs(tmp_path):
     path = tmp_path / "session.rrd"
     out, err = io.StringIO(), io.StringIO()
@@ -133,3 +117,10 @@ def test_record_target_checked_at_once(tmp_path):
     run_lines(repl, [f":record {tmp_path}/nope/x.rrd", f":record {tmp_path}/x.txt", ":record"])
     assert "folder" in err.getvalue() and "not a .rrd file" in err.getvalue()
     assert "not recording" in out.getvalue()
+
+
+def test_a_bad_start_scene_is_a_clear_error_and_makes_no_plant(checked):
+    lv, _ = live(scene="nowhere")
+    with pytest.raises(CblUsageError, match="--scene: robot planar has no scene 'nowhere'"):
+        lv.plant_for(checked.robot)
+    assert lv.plant is None

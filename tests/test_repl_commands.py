@@ -1,0 +1,63 @@
+"""REPL commands through a Repl on the planar plant: :scene, :policy, :record, :help, :load,
+aliases, and their usage errors."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+from cbl.repl import Repl, run_lines
+from cbl.repl_commands import ALIASES, COMMANDS
+
+PLANAR = Path(__file__).parent / "programs" / "planar.cbl"
+
+
+def session(lines: list[str], load: bool = True) -> tuple[str, str, Repl]:
+    out, err = io.StringIO(), io.StringIO()
+    repl = Repl(plant="planar", out=out, err=err)
+    if load:
+        repl.start(str(PLANAR))
+    run_lines(repl, lines)
+    return out.getvalue(), err.getvalue(), repl
+
+
+def test_scene_lists_resets_and_complains():
+    out, err, repl = session([":scene", ":scene moving 7", ":scene hidden", ":scene frnt", ":scene a b c"])
+    assert "  front   a target ahead, in the initial view and within reach" in out
+    assert "planar plant, scene moving, seed 7" in out
+    assert "planar plant, scene hidden, seed " in out
+    assert "error: robot planar has no scene 'frnt'; did you mean front, far?" in err
+    assert "error: usage: :scene NAME [SEED]" in err
+
+
+def test_policy_of_the_last_program_run_or_named():
+    out, err, _ = session([":scene hidden", ":run learn_reach_touch", ":policy", ":policy outer",
+                           ":policy nope"])
+    assert "program learn_reach_touch: state (saccade_track, reach, touch)" in out
+    assert "state(s) seen (greedy action, Q):" in out  # it learned from the run
+    assert "program outer: state (short_search, reach)" in out
+    assert "error: unknown program 'nope'" in err
+
+
+def test_load_and_check():
+    out, err, repl = session([f":load {PLANAR}", ":check", ":load", ":load /no/such.cbl"], load=False)
+    assert f"loaded {PLANAR}: robot planar; 4 potential(s), 6 program(s), 1 experiment(s)" in out
+    assert "ok: robot planar" in out
+    assert "error: usage: :load FILE" in err and "error: no such file: /no/such.cbl" in err
+
+
+def test_record_off_and_status(tmp_path):
+    f = tmp_path / "r.rrd"
+    out, err, _ = session([f":record {f}", ":record", ":run reach(x_sat, arm)", ":record off",
+                           ":record off"])
+    assert err == ""
+    assert f"recording to {f}" in out and f"recording saved: {f}" in out and "not recording" in out
+    assert f.stat().st_size > 0
+
+
+def test_help_and_aliases():
+    out, err, repl = session([":help run", ":h", ":help frob", ":q", ":help"])
+    assert ":run PROGRAM|ACTION\n    run a program, or one action" in out
+    assert out.count("Commands:") == 1  # :h, then :q stopped reading
+    assert "error: no command :frob" in err
+    assert set(ALIASES.values()) <= set(COMMANDS)
