@@ -6,6 +6,7 @@ Each handler takes the REPL, the argument text and where it was typed; it prints
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
@@ -38,7 +39,7 @@ class Command:
 
 
 def _load(repl: "Repl", t: Typed) -> None:
-    path = _needs(t, ":load FILE")
+    path = _path(_needs(t, ":load FILE"))
     if not Path(path).is_file():
         raise CblUsageError(f"no such file: {path}")
     dropped = repl.session.load(path)
@@ -117,12 +118,13 @@ def _record(repl: "Repl", t: Typed) -> None:
         done = repl.live.close_recording()
         repl.say(f"recording saved: {done}" if done else "not recording")
         return
-    _check_target(t.arg)
+    target = _path(t.arg)
+    _check_target(target)
     done = repl.live.close_recording()
     if done:
         repl.say(f"recording saved: {done}")
-    repl.live.record(t.arg)
-    repl.say(f"recording the next runs to {t.arg}")
+    repl.live.record(target)
+    repl.say(f"recording the next runs to {target}")
 
 
 def _help(repl: "Repl", t: Typed) -> None:
@@ -172,6 +174,13 @@ def _needs(t: Typed, usage: str) -> str:
     if not t.arg:
         raise CblUsageError(f"usage: {usage}")
     return t.arg
+
+
+def _path(arg: str) -> str:
+    """A path as typed: quotes around it dropped, ``~`` expanded."""
+    if len(arg) >= 2 and arg[0] == arg[-1] and arg[0] in "\"'":
+        arg = arg[1:-1]
+    return os.path.expanduser(arg)
 
 
 def _robot(repl: "Repl"):

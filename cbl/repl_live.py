@@ -86,7 +86,7 @@ class Live:
             saved = self.close_recording()
             if saved:
                 self.write(f"recording saved: {saved} (the robot changed)")
-        self.plant, self.robot = None, None
+        self.plant, self.robot = None, None  # a plant that fails to build leaves none behind
         self.plant, self.robot = make_plant(self.plant_kind, robot), robot
         self.memory.clear()
         self.learners.clear()
