@@ -198,3 +198,10 @@ def test_mujoco_and_rerun_are_imported_only_when_used():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"
+
+
+def test_cbl_repl_usage_errors():
+    for args in (["nothere.cbl"], ["--action-ticks", "0"], ["--plant", "nope"]):
+        p = _cbl(*args)
+        out, err = p.communicate("", timeout=60)
+        assert p.returncode == 2, (args, err)

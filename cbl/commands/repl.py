@@ -1,4 +1,4 @@
-"""an interactive session: type declarations, check them at once, run actions and programs live
+"""an interactive session: type declarations, check them at once, run actions and programs live.
 
 Reads from a terminal with highlighting, completion and history, or line by line from a pipe
 (exit status 1 if any line failed). :help inside lists the commands.
@@ -7,6 +7,7 @@ Reads from a terminal with highlighting, completion and history, or line by line
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from cbl.errors import CblUsageError
 
@@ -25,6 +26,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from cbl.repl import main
 
+    if args.file is not None and not Path(args.file).is_file():
+        raise CblUsageError(f"no such file: {args.file}")
     if args.action_ticks < 1:
         raise CblUsageError(f"--action-ticks must be at least 1, not {args.action_ticks}")
     return main(args.file, plant=args.plant, scene=args.scene, seed=args.seed,
