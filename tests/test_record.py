@@ -154,7 +154,7 @@ def test_blueprint_is_stored(recorded):
     classes = {k for k, _ in recorded.blueprint_views}
     assert {"3D", "TimeSeries", "Graph", "TextLog", "TextDocument"} <= classes
     assert ("3D", "/world") in recorded.blueprint_views
-    assert ("Graph", "/policy") in recorded.blueprint_views
+    assert ("Graph", "/policy/go") in recorded.blueprint_views
 
 
 def test_every_n_ticks(tmp_path: Path):

@@ -19,11 +19,13 @@ def test_possible_keys_cover_every_binding():
 
 
 def test_blueprint_lists_each_controller(tmp_path: Path):
-    bp = make_blueprint(["reach(x_sat, arm)"], cameras=("left", "right"))
+    bp = make_blueprint(["reach(x_sat, arm)"], ["reach_touch", "saccade_track"],
+                        cameras=("left", "right"), eye=((2.0, -1.0, 1.5), (0.0, 0.0, 0.8)))
     rec = open_stream(tmp_path / "bp.rrd", bp)
     rec.disconnect()
     got = read_recording(tmp_path / "bp.rrd")
     views = got.blueprint_views
-    assert ("Graph", "/policy") in views and ("3D", "/world") in views
+    assert ("Graph", "/policy/reach_touch") in views and ("Graph", "/policy/saccade_track") in views
+    assert ("3D", "/world") in views
     assert ("2D", "/cameras/left") in views and ("2D", "/cameras/right") in views
     assert sum(1 for k, o in views if k == "TimeSeries" and o == "/controllers") == 3

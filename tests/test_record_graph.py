@@ -2,8 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from cbl.lang.checked import PatternDef
-from cbl.record.graph import CURRENT, GOAL, PolicyGraph, state_label
+from cbl.lang.load import load_program
+from cbl.record.graph import CURRENT, GOAL, PolicyGraph, action_label, state_label
+
+PROGRAMS = Path(__file__).parent / "programs" / "planar.cbl"
 from cbl.runtime.results import Transition
 
 
@@ -36,6 +41,16 @@ def test_fig4_walk():
     ids, colors, _ = _nodes(g)
     assert dict(zip(ids, colors))["s:X,1,1"] == GOAL
     assert ("s:X,X,X", "a:X,X,X|2") in edges
+
+
+def test_action_nodes_carry_short_labels():
+    c = load_program(PROGRAMS)
+    p = c.programs["reach_touch"]
+    labels = [action_label(a) for a in p.actions]
+    assert labels == ["saccade_track", "touch <| reach"]
+    g = PolicyGraph(p.goals, labels)
+    g.transition(_t(("X", "X", "X"), 1, p.actions[1].text, ("X", "0", "-")))
+    assert "touch <| reach" in g.snapshot().labels
 
 
 def test_repeated_transitions_add_nothing():

@@ -75,6 +75,7 @@ def _checked() -> CheckedProgram:
 
 
 TICKS = 60
+ROWS = TICKS + 1  # per episode: the reset pose at its start, then every tick
 
 
 def _run(r: Recorder, plant: TinyMujocoPlant, episode: int, arm_angle: float) -> None:
@@ -125,22 +126,22 @@ def test_changed_geoms_are_redrawn_at_the_next_episode(recorded):
 def test_moving_bodies_have_a_pose_per_tick(recorded):
     rec, plant = recorded
     t, pos = rec["/world/ball"].rows("Transform3D:translation", "sim_time")
-    assert len(t) == 2 * TICKS
-    z = np.array([p[0][2] for p in pos[:TICKS]])
+    assert len(t) == 2 * ROWS
+    z = np.array([p[0][2] for p in pos[:ROWS]])
     assert z[0] > z[-1] and z[-1] == pytest.approx(0.22 + 0.04, abs=2e-3)  # fell onto the table
     assert "/world/deco" in rec.entities  # fixed: one pose
     assert len(rec["/world/deco"].values("Transform3D:translation")) == 1
     _, quat = rec["/world/arm"].rows("Transform3D:quaternion", "sim_time")
     # the second episode starts with the arm turned 90 degrees about y: xyzw, not wxyz
-    assert np.array(quat[TICKS][0]) == pytest.approx([0, math.sin(math.pi / 4), 0, math.cos(math.pi / 4)],
+    assert np.array(quat[ROWS][0]) == pytest.approx([0, math.sin(math.pi / 4), 0, math.cos(math.pi / 4)],
                                                      abs=0.05)
 
 
 def test_contacts_and_fingertip_forces_are_arrows(recorded):
     rec, _ = recorded
     _, vectors = rec["/world/contacts"].rows("Arrows3D:vectors")
-    assert len(vectors) == 2 * TICKS
-    assert len(vectors[0]) == 0 and len(vectors[TICKS - 1]) >= 1  # the ball lands on the table
+    assert len(vectors) == 2 * ROWS
+    assert len(vectors[0]) == 0 and len(vectors[ROWS - 1]) >= 1  # the ball lands on the table
     assert rec["/world/fingertip_forces"].static("Arrows3D:labels") == [["tip_force"]]
     _, tips = rec["/world/fingertip_forces"].rows("Arrows3D:vectors")
     assert all(len(v) == 1 for v in tips)
@@ -150,4 +151,17 @@ def test_recorded_time_runs_on_across_episodes(recorded):
     rec, _ = recorded
     t, _ = rec["/world/ball"].rows("Transform3D:translation", "sim_time")
     assert np.all(np.diff(t) > 0)
-    assert t[TICKS] - t[TICKS - 1] == pytest.approx(0.02, abs=1e-6)  # one tick apart, plus a gap tick
+    # the second episode's reset pose comes one tick after the first episode's end
+    assert t[ROWS] - t[ROWS - 1] == pytest.approx(0.01, abs=1e-6)
+    assert t[0] == 0.0
+
+
+def test_the_3d_view_looks_at_the_robot_from_ahead_and_above():
+    from cbl.record.mujoco_scene import MujocoScene
+
+    plant = TinyMujocoPlant()
+    plant.reset()
+    position, target = MujocoScene(plant.model, plant.data).eye()
+    bodies = plant.data.xpos[1:]
+    assert np.allclose(target, np.median(bodies, axis=0))
+    assert position[0] > target[0] and position[1] < target[1] and position[2] > target[2]

@@ -70,7 +70,7 @@ def test_hand_written_program_hidden_target(tmp_path: Path, checked):
     _, pred = rec[touch[0]].scalars()
     assert pred[-1] == 1.0
     ticks, hand = rec["/world/points/hand"].rows("Points3D:positions")
-    assert len(ticks) == ep.result.ticks
+    assert len(ticks) == ep.result.ticks + 1  # every tick, and the reset pose before them
     _, target = rec["/world/points/target"].rows("Points3D:positions")
     assert len(target[-1]) == 1
 

@@ -37,7 +37,7 @@ def _record(path: Path, script) -> None:
     plant = Scripted(script)
     with Recorder(path, checked=CHECKED, program="p", plant=plant) as r:
         r.on_episode_start(0, None, 0)
-        for k in range(len(script)):
+        for k in range(1, len(script)):  # script[0]: the reset, seen at the episode's start
             plant.k = k
             r.on_tick(TickView(k, plant.time, "p", (), "", ()))
 
@@ -48,7 +48,7 @@ def test_points_appear_and_disappear(tmp_path: Path):
         {"hand": [0, 0, 2], "target": [[1, 0, 0], [1, 1, 0]]},
         {"hand": np.array([0, 0, 3])},
     ]
-    _record(tmp_path / "p.rrd", script)
+    _record(tmp_path / "p.rrd", script)  # script[0] is read at the episode's start
     rec = read_recording(tmp_path / "p.rrd")
     _, hand = rec["/world/points/hand"].rows("Points3D:positions")
     assert [h[0][2] for h in hand] == [1, 2, 3]

@@ -35,9 +35,24 @@ def _series_view(keys: Sequence[str], series: str, name: str) -> rrb.TimeSeriesV
     return rrb.TimeSeriesView(origin=P.CONTROLLERS, contents=contents, name=name)
 
 
-def make_blueprint(keys: Iterable[str], cameras: Sequence[str] = ()) -> rrb.Blueprint:
+Eye = tuple[tuple[float, float, float], tuple[float, float, float]]  # camera position, target
+
+
+def _graphs(programs: Sequence[str]) -> rrb.View | rrb.Container:
+    if not programs:
+        return rrb.GraphView(origin=P.POLICY, name="policy")
+    views = [rrb.GraphView(origin=P.path(P.POLICY, p), name=f"policy {p}") for p in programs]
+    return views[0] if len(views) == 1 else rrb.Tabs(*views)
+
+
+def make_blueprint(keys: Iterable[str], programs: Sequence[str] = (), cameras: Sequence[str] = (),
+                   eye: Eye | None = None) -> rrb.Blueprint:
+    """``keys``: controller keys to plot; ``programs``: one policy-graph tab each (the run's
+    program first); ``eye``: where the 3-D view looks from, and at."""
     keys = list(keys)
-    scene: rrb.View | rrb.Container = rrb.Spatial3DView(origin=P.WORLD, name="scene")
+    controls = rrb.archetypes.EyeControls3D(position=eye[0], look_target=eye[1]) if eye else None
+    scene: rrb.View | rrb.Container = rrb.Spatial3DView(origin=P.WORLD, name="scene",
+                                                        eye_controls=controls)
     if cameras:
         views = [rrb.Spatial2DView(origin=P.path(P.CAMERAS, c), name=c) for c in cameras]
         scene = rrb.Vertical(scene, rrb.Horizontal(*views), row_shares=[3, 1])
@@ -47,7 +62,7 @@ def make_blueprint(keys: Iterable[str], cameras: Sequence[str] = ()) -> rrb.Blue
     )
     left = rrb.Vertical(scene, signals, row_shares=[3, 2])
     right = rrb.Vertical(
-        rrb.GraphView(origin=P.POLICY, name="policy"),
+        _graphs(programs),
         rrb.Tabs(
             rrb.TextLogView(origin="/", contents=[f"+ {P.LOG}/**", f"+ {P.CONTROLLERS}/**"],
                             name="log"),
@@ -63,5 +78,5 @@ def make_blueprint(keys: Iterable[str], cameras: Sequence[str] = ()) -> rrb.Blue
         rrb.Horizontal(left, right, column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(timeline=P.SIM_TIME),
+        rrb.TimePanel(timeline=P.SIM_TIME, play_state="following"),  # opens at the latest data
     )

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
-from cbl.lang.checked import PatternDef
+from cbl.lang.checked import ActionDef, ControllerAction, PatternDef
 from cbl.runtime.results import State, Transition
 
 CURRENT = (255, 140, 0)
@@ -39,9 +39,17 @@ class GraphSnapshot:
     edges: tuple[tuple[str, str], ...]
 
 
+def action_label(action: ActionDef) -> str:
+    """Fig. 4's short names: ``touch <| reach``, a program's name, an ``as`` name if given."""
+    if isinstance(action, ControllerAction):
+        return " <| ".join(p.alias or p.potential for p in action.primitives)
+    return action.text
+
+
 class PolicyGraph:
-    def __init__(self, goals: Sequence[PatternDef] = ()):
+    def __init__(self, goals: Sequence[PatternDef] = (), labels: Sequence[str] = ()):
         self.goals = tuple(goals)
+        self.labels = tuple(labels)  # per action index; the action's text where missing
         self.states: dict[State, None] = {}
         self.actions: dict[tuple[State, int], str] = {}  # (state, action) -> action text
         self.edges: dict[tuple[str, str], None] = {}
@@ -57,7 +65,8 @@ class PolicyGraph:
     def transition(self, t: Transition) -> None:
         self.states.setdefault(t.state, None)
         self.states.setdefault(t.next_state, None)
-        self.actions.setdefault((t.state, t.action), t.action_text)
+        label = self.labels[t.action] if 0 <= t.action < len(self.labels) else t.action_text
+        self.actions.setdefault((t.state, t.action), label)
         a = _action_id(t.state, t.action)
         self.edges.setdefault((_state_id(t.state), a), None)
         self.edges.setdefault((a, _state_id(t.next_state)), None)

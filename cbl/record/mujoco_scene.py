@@ -80,13 +80,26 @@ class MujocoScene:
         if len(self.fingertips):
             self.fingertips.flush(rec, FINGERTIPS, index)
 
+    def eye(self) -> tuple[tuple[float, float, float], tuple[float, float, float]] | None:
+        """A three-quarter view from ahead (+x), one side (-y) and above, of the drawn bodies
+        where they stand now; median and quartile, so an object parked far away is ignored.
+        None when nothing is drawn."""
+        bodies = sorted({int(self.m.geom_bodyid[g]) for g in self.geoms} - {0})
+        if not bodies:
+            return None
+        pts = self.d.xpos[bodies]
+        target = np.median(pts, axis=0)
+        extent = max(0.5, float(np.percentile(np.linalg.norm(pts - target, axis=1), 75)))
+        position = target + extent * np.array([2.2, -1.6, 1.1])
+        return tuple(map(float, position)), tuple(map(float, target))  # type: ignore[return-value]
+
     def _draw_once(self, rec: rr.RecordingStream) -> None:
         for b in self.fixed:
             rec.log(P.path(P.WORLD, body_name(self.m, b)), rr.Transform3D(
                 translation=self.d.xpos[b], quaternion=rr.Quaternion(xyzw=xyzw(self.d.xquat[b]))))
         if len(self.fingertips):
-            rec.log(FINGERTIPS, rr.Arrows3D.from_fields(labels=self.fingertips.names,
-                                                        colors=[(220, 40, 40)]), static=True)
+            rec.log(FINGERTIPS, rr.Arrows3D.from_fields(
+                labels=self.fingertips.names, show_labels=False, colors=[(220, 40, 40)]), static=True)
         rec.log(CONTACTS, rr.Arrows3D.from_fields(colors=[(250, 200, 0)]), static=True)
 
 

@@ -28,9 +28,9 @@ from cbl.record import paths as P
 from cbl.record.blueprint import make_blueprint, possible_keys
 from cbl.record.clock import Clock
 from cbl.record.events import Events, Stamp
-from cbl.record.graph import PolicyGraph, state_label
+from cbl.record.graph import PolicyGraph, action_label, state_label
 from cbl.record.learning import Learning, QValues, TreeText, q_text, reward_per_transition
-from cbl.record.program_doc import document
+from cbl.record.program_doc import document, programs_under
 from cbl.record.scene import PlantScene
 from cbl.record.signals import ControllerSignals
 from cbl.record.target import kind_of, open_stream
@@ -76,7 +76,8 @@ class Recorder(Observer):
         self.flush_rows, self.flush_seconds = flush_rows, flush_seconds
         self._flushed = time.monotonic()
         self.scene = PlantScene(plant, camera_every)
-        blueprint = make_blueprint(possible_keys(checked), self.scene.camera_names)
+        blueprint = make_blueprint(possible_keys(checked), programs_under(checked, program),
+                                   self.scene.camera_names, self.scene.eye())
         self.rec = open_stream(rec_target, blueprint, app_id=app_id, recording_id=recording_id)
         self.clock = Clock(_dt(plant))
         self.signals = ControllerSignals()
@@ -93,6 +94,8 @@ class Recorder(Observer):
         self.clock.start_episode(episode)
         self._sync()
         self._draw()
+        # the reset pose, so the robot stands where it is before the first tick is recorded
+        self.scene.sample(self.clock.global_tick(), self.clock.global_time(), self.rec)
         self._text(f"{P.LOG}/episode", f"episode {episode} begins: scene {scene or '-'}, seed {seed}")
 
     def on_program_start(self, program: str, depth: int, state: State) -> None:
@@ -201,7 +204,8 @@ class Recorder(Observer):
         g = self.graphs.get(program)
         if g is None:
             p = self.checked.programs.get(program)
-            g = self.graphs[program] = PolicyGraph(p.goals if p else ())
+            g = self.graphs[program] = (PolicyGraph(p.goals, [action_label(a) for a in p.actions])
+                                        if p else PolicyGraph())
         return g
 
     def _draw(self) -> None:

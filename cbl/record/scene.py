@@ -41,6 +41,10 @@ class PlantScene:
     def pending(self) -> int:
         return max(self.mujoco.pending if self.mujoco else 0, self.points.pending if self.points else 0)
 
+    def eye(self) -> tuple[tuple[float, float, float], tuple[float, float, float]] | None:
+        """Where the 3-D view should look from and at; None: Rerun's own choice."""
+        return self.mujoco.eye() if self.mujoco is not None else None
+
     def draw(self, rec: rr.RecordingStream) -> None:
         """At an episode's start (the reset may have changed the scene)."""
         if self.mujoco is not None:
