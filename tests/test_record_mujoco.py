@@ -7,7 +7,6 @@ itself: ``model``, ``data``, ``time``, ``control_dt``.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import mujoco
 import numpy as np
