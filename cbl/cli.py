@@ -16,7 +16,7 @@ from types import ModuleType
 from cbl import __version__
 from cbl.errors import CblError, CblUsageError
 
-COMMANDS = ("check", "fmt", "learn", "run", "query", "repl")
+COMMANDS = ("check", "fmt", "run", "learn", "query", "repl", "view")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,58 @@
+"""open a recording in the Rerun viewer shipped with rerun-sdk"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+from pathlib import Path
+
+from cbl.errors import CblUsageError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("recording", help="a .rrd file written by cbl run")
+    p.add_argument("--web", action="store_true",
+                   help="serve the web viewer (http://127.0.0.1:PORT) instead of a native window")
+    p.add_argument("--port", type=int, default=9090, help="the web viewer's port (default 9090)")
+    p.add_argument("--bind", default="127.0.0.1",
+                   help="address the web viewer listens on (default 127.0.0.1, this machine only)")
+
+
+def viewer_binary() -> Path:
+    """The ``rerun`` executable inside the installed rerun-sdk (not the Python wrapper, whose
+    child would outlive it)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("rerun_cli")
+    if spec is None or not spec.submodule_search_locations:
+        raise CblUsageError("rerun-sdk is not installed: pip install rerun-sdk")
+    exe = Path(next(iter(spec.submodule_search_locations))) / "rerun"
+    if not exe.is_file():
+        raise CblUsageError(f"the Rerun viewer is missing from rerun-sdk ({exe})")
+    return exe
+
+
+def command(args: argparse.Namespace) -> list[str]:
+    f = Path(args.recording)
+    if not f.is_file():
+        raise CblUsageError(f"no recording at {f}")
+    if f.suffix != ".rrd":
+        raise CblUsageError(f"{f} is not a .rrd recording")
+    cmd = [str(viewer_binary()), str(f)]
+    if args.web:
+        cmd += ["--web-viewer", "--web-viewer-port", str(args.port), "--bind", args.bind]
+    return cmd
+
+
+def run(args: argparse.Namespace) -> int:
+    cmd = command(args)
+    if not args.web and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise CblUsageError("no display for the native viewer here; use `cbl view --web "
+                            f"{args.recording}` and open http://127.0.0.1:{args.port}")
+    if args.web:
+        print(f"serving {args.recording} at http://{args.bind}:{args.port} (Ctrl-C stops)")
+    try:
+        return subprocess.call(cmd)
+    except KeyboardInterrupt:
+        return 130
