@@ -22,12 +22,14 @@ a few microseconds, where the same chain in numpy costs tens of (one call per sm
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass
 
 import numpy as np
 
 N_JOINTS = 7
 AXES = "zyzyzyz"
+_PACK = struct.Struct("30d")  # cp, elbow, wrist, then the Jacobian row-major
 MIRROR_SIGN = np.array([-1.0 if a == "z" else 1.0 for a in AXES])
 
 
@@ -48,37 +50,37 @@ def mirror_limits(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.nda
 
 class ArmKinematics:
     """One arm. ``update(q)`` (7 angles) fills ``cp`` (3,) and ``jac`` (3, 7), and the joint
-    centres ``elbow``, ``wrist`` (3,): buffers reused by every update."""
+    centres ``elbow``, ``wrist`` (3,): views of one buffer that every update rewrites."""
 
     def __init__(self, geometry: ArmGeometry):
         self.geometry = geometry
-        self.cp = np.zeros(3)
-        self.jac = np.zeros((3, N_JOINTS))
-        self.elbow = np.zeros(3)
-        self.wrist = np.zeros(3)
-        self._flat = self.jac.reshape(-1)
+        self._buf = np.zeros(30)
+        self.cp = self._buf[0:3]
+        self.elbow = self._buf[3:6]
+        self.wrist = self._buf[6:9]
+        self.jac = self._buf[9:30].reshape(3, N_JOINTS)
 
     def update(self, q: np.ndarray) -> None:
         g = self.geometry
         sx, sy, sz = g.shoulder
+        q1, q2, q3, q4, q5, q6, q7 = q.tolist()  # plain floats: math on numpy scalars is slow
         if g.mirrored:
-            a = chain(-q[0], q[1], -q[2], q[3], -q[4], q[5], -q[6], g.upper, g.forearm, g.hand)
-            cp, el, wr, J = a
+            cp, el, wr, (x, y, z) = chain(-q1, q2, -q3, q4, -q5, q6, -q7,
+                                          g.upper, g.forearm, g.hand)
             # mirror y (row 1 flips); a mirrored z joint's column flips as well
-            self.cp[:] = (sx + cp[0], sy - cp[1], sz + cp[2])
-            self.elbow[:] = (sx + el[0], sy - el[1], sz + el[2])
-            self.wrist[:] = (sx + wr[0], sy - wr[1], sz + wr[2])
-            x, y, z = J
-            self._flat[:] = (-x[0], x[1], -x[2], x[3], -x[4], x[5], -x[6],
-                             y[0], -y[1], y[2], -y[3], y[4], -y[5], y[6],
-                             -z[0], z[1], -z[2], z[3], -z[4], z[5], -z[6])
+            _PACK.pack_into(self._buf, 0,
+                            sx + cp[0], sy - cp[1], sz + cp[2],
+                            sx + el[0], sy - el[1], sz + el[2],
+                            sx + wr[0], sy - wr[1], sz + wr[2],
+                            -x[0], x[1], -x[2], x[3], -x[4], x[5], -x[6],
+                            y[0], -y[1], y[2], -y[3], y[4], -y[5], y[6],
+                            -z[0], z[1], -z[2], z[3], -z[4], z[5], -z[6])
         else:
-            cp, el, wr, J = chain(q[0], q[1], q[2], q[3], q[4], q[5], q[6],
-                                  g.upper, g.forearm, g.hand)
-            self.cp[:] = (sx + cp[0], sy + cp[1], sz + cp[2])
-            self.elbow[:] = (sx + el[0], sy + el[1], sz + el[2])
-            self.wrist[:] = (sx + wr[0], sy + wr[1], sz + wr[2])
-            self._flat[:] = J[0] + J[1] + J[2]
+            cp, el, wr, J = chain(q1, q2, q3, q4, q5, q6, q7, g.upper, g.forearm, g.hand)
+            _PACK.pack_into(self._buf, 0,
+                            sx + cp[0], sy + cp[1], sz + cp[2],
+                            sx + el[0], sy + el[1], sz + el[2],
+                            sx + wr[0], sy + wr[1], sz + wr[2], *J[0], *J[1], *J[2])
 
 
 def chain(q1: float, q2: float, q3: float, q4: float, q5: float, q6: float, q7: float,

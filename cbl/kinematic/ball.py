@@ -2,25 +2,30 @@
 
 A ball of radius up to ``held_radius`` is *held* (like the experimenter's stick in the paper's
 Fig. 7, and the MuJoCo plant's kinematic holder): it moves at the scene's constant velocity
-and contact does not move it. A larger ball is *free* on the table: it rolls in the table plane
-(its centre's height stays) under the pushes of the hands, against a small rolling resistance,
-with the contact springs' damping acting on the relative velocity along each push axis:
+until the holder stops where the description says (|y| = ``stop_y`` on the side it moves
+toward, read from the description's object table, see ``holder_stop``), and contact does not
+move it. A larger ball is *free* on the table: it rolls in the table plane
+(its centre's height stays) under the pushes of the hands, against a rolling resistance, with
+the contact springs' damping acting on the relative velocity along each push axis:
 
     m dv/dt = sum_h (P_h - c_h (v - v_h) . a_h) a_h - b v
 
 (P_h the push of hand h along its unit axis a_h toward the ball, c_h its contact damping, v_h
-its palm velocity), integrated semi-implicitly (the damping terms implicit), so one hand bumps
-the ball away while two opposed hands squeeze it still.
+its palm velocity), integrated semi-implicitly (the damping terms implicit). One hand only
+bumps the ball away. Two hands pressing from opposite sides (axes more than 120 degrees apart)
+hold it by fingertip friction while the pushes' resultant stays within ``friction`` times their
+sum: then it moves with the palms (their mean velocity), a grasp; past that it slips and rolls.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
-from cbl.robot import SceneDef
+from cbl.robot import Robot, SceneDef
 
 
 @dataclass
@@ -29,38 +34,82 @@ class Ball:
     velocity: np.ndarray  # (3,)
     radius: float
     free: bool
+    travel: float = math.inf  # seconds a held ball still moves before its holder stops
 
 
 @dataclass(frozen=True)
 class Push:
     """One hand's push on the free ball this tick: along the unit axis (ax, ay) in the table
-    plane, ``force`` newtons, damping ``damping`` N s/m, the hand moving at ``hand_speed``
-    m/s along the axis."""
+    plane, ``force`` newtons, damping ``damping`` N s/m, the palm moving at (vx, vy) m/s."""
 
     ax: float
     ay: float
     force: float
     damping: float
-    hand_speed: float
+    vx: float
+    vy: float
 
 
-def draw_ball(scene: SceneDef, rng: np.random.Generator, held_radius: float) -> Ball:
+def draw_ball(scene: SceneDef, rng: np.random.Generator, held_radius: float,
+              stop_y: Callable[[float], float | None] = lambda r: None) -> Ball:
     """Radius, then position, then velocity, each uniform in the scene's range, in that order
-    (so another plant that draws the same way sees the same object for the same seed)."""
+    (so another plant that draws the same way sees the same object for the same seed).
+    ``stop_y(radius)``: where a moving holder stops (|y|), or None: it never does."""
     radius = float(rng.uniform(scene.radius.low[0], scene.radius.high[0]))
-    position = rng.uniform(scene.position.low, scene.position.high)
-    velocity = rng.uniform(scene.velocity.low, scene.velocity.high)
-    return Ball(np.asarray(position, dtype=float), np.asarray(velocity, dtype=float), radius,
-                radius > held_radius)
+    position = np.asarray(rng.uniform(scene.position.low, scene.position.high), dtype=float)
+    velocity = np.asarray(rng.uniform(scene.velocity.low, scene.velocity.high), dtype=float)
+    ball = Ball(position, velocity, radius, radius > held_radius)
+    stop = stop_y(radius)
+    vy = float(velocity[1])
+    if not ball.free and stop is not None and abs(vy) > 1e-12:
+        ball.travel = max(0.0, (math.copysign(stop, vy) - float(position[1])) / vy)
+        if ball.travel == 0.0:  # it starts where its holder stops
+            velocity.fill(0.0)
+    return ball
 
 
-def step_ball(ball: Ball, pushes: list[Push], mass: float, rolling: float, dt: float) -> None:
+def holder_stop(robot: Robot) -> Callable[[float], float | None]:
+    """``stop_y`` of the description's object (``[mujoco.objects.*]``: ``radius`` range,
+    ``stop_y``) whose radius range holds a drawn radius: the one number of the MuJoCo tables
+    this plant reads, so that both plants present the same scene."""
+    objects = robot.plant.get("mujoco", {}).get("objects", {})
+    table = []
+    if isinstance(objects, dict):
+        for o in objects.values():
+            r, s = (o.get("radius"), o.get("stop_y")) if isinstance(o, dict) else (None, None)
+            if isinstance(r, list) and len(r) == 2 and isinstance(s, (int, float)):
+                table.append((float(r[0]), float(r[1]), float(s)))
+
+    def stop_y(radius: float) -> float | None:
+        for lo, hi, s in table:
+            if lo <= radius <= hi:
+                return s
+        return None
+
+    return stop_y
+
+
+def step_ball(ball: Ball, pushes: list[Push], mass: float, rolling: float, dt: float,
+              friction: float = 0.0) -> None:
     """Advance the ball one tick: a held ball at constant velocity, a free one as above."""
     v = ball.velocity
     if not ball.free:
-        ball.position += v * dt
+        if ball.travel <= dt:
+            ball.position += v * ball.travel
+            ball.travel = 0.0
+            v.fill(0.0)
+        else:
+            ball.position += v * dt
+            ball.travel -= dt
         return
-    # (m + dt b) v' + dt sum c (v' . a) a = m v + dt sum (P + c v_h) a, in the table plane
+    if _grasped(pushes, friction):
+        vx = sum(p.vx for p in pushes) / len(pushes)
+        vy = sum(p.vy for p in pushes) / len(pushes)
+        v[0], v[1], v[2] = vx, vy, 0.0
+        ball.position[0] += vx * dt
+        ball.position[1] += vy * dt
+        return
+    # (m + dt b) v' + dt sum c (v' . a) a = m v + dt sum (P + c v_h . a) a, in the table plane
     m = mass + dt * rolling
     a11, a12, a22 = m, 0.0, m
     bx, by = mass * float(v[0]), mass * float(v[1])
@@ -69,7 +118,7 @@ def step_ball(ball: Ball, pushes: list[Push], mass: float, rolling: float, dt: f
         a11 += c * p.ax * p.ax
         a12 += c * p.ax * p.ay
         a22 += c * p.ay * p.ay
-        g = dt * (p.force + p.damping * p.hand_speed)
+        g = dt * (p.force + p.damping * (p.vx * p.ax + p.vy * p.ay))
         bx += g * p.ax
         by += g * p.ay
     det = a11 * a22 - a12 * a12
@@ -78,6 +127,18 @@ def step_ball(ball: Ball, pushes: list[Push], mass: float, rolling: float, dt: f
     v[0], v[1], v[2] = vx, vy, 0.0
     ball.position[0] += vx * dt
     ball.position[1] += vy * dt
+
+
+def _grasped(pushes: list[Push], friction: float) -> bool:
+    """Two pushes from opposite sides whose resultant friction can bear."""
+    if len(pushes) < 2 or friction <= 0.0:
+        return False
+    a, b = pushes[0], pushes[1]
+    if a.ax * b.ax + a.ay * b.ay > -0.5:
+        return False
+    fx = a.force * a.ax + b.force * b.ax
+    fy = a.force * a.ay + b.force * b.ay
+    return math.hypot(fx, fy) <= friction * (a.force + b.force)
 
 
 def planar_axis(frm: np.ndarray, to: np.ndarray) -> tuple[float, float] | None:

@@ -22,14 +22,14 @@ class DexterModel:
     control_dt: float = 0.01  # 100 Hz control ticks
 
     # arms: WAM-like proportions; shoulders at y = -+0.25
-    shoulder_left: tuple[float, float, float] = (0.0, -0.25, 1.1)
-    shoulder_right: tuple[float, float, float] = (0.0, 0.25, 1.1)
+    shoulder_left: tuple[float, float, float] = (0.0, -0.25, 1.3)
+    shoulder_right: tuple[float, float, float] = (0.0, 0.25, 1.3)
     upper_arm: float = 0.55
     forearm: float = 0.30
-    wrist_to_cp: float = 0.11  # wrist centre to the control point (palm 0.04 + 0.07)
+    wrist_to_cp: float = 0.13  # wrist centre to the control point (palm 0.06 + 0.07)
     arm_low: tuple[float, ...] = (-1.5, -2.0, -2.0, -2.6, -2.0, -1.5, -2.5)
     arm_high: tuple[float, ...] = (1.5, 0.8, 2.0, 0.0, 2.0, 1.5, 2.5)
-    arm_rest: tuple[float, ...] = (-0.27, -0.18, -0.06, -2.28, 0.0, -0.41, 0.0)  # cp (0.3, -0.35, 0.9)
+    arm_rest: tuple[float, ...] = (-0.3, -0.1, 0.0, -2.0, 0.0, -0.5, 0.0)  # cp (0.36, -0.36, 1.02)
     arm_speed: float = 1.0  # largest joint speed (rad/s); an arm's command is scaled to it
     midline_margin: float = 0.0  # each control point stays this far on its own side of y = 0
 
@@ -45,12 +45,13 @@ class DexterModel:
     flex_high: float = 0.55
     hand_rest: tuple[float, float, float, float] = (0.0, 0.35, 0.35, 0.35)
     hand_speed: float = 1.5  # rad/s
+    contact_threshold: float = 0.05  # N: a hand's force signal is defined once a fingertip feels this
     grip_offset: float = 0.005  # two-handed reach: palms end (radius + this) from the centre
 
     # head: pan/tilt with a stereo pair, 320x240, fovy 60 (degrees)
-    neck: tuple[float, float, float] = (0.0, 0.0, 1.35)
-    camera_ahead: float = 0.06
-    camera_above: float = 0.05
+    neck: tuple[float, float, float] = (-0.02, 0.0, 1.60)
+    camera_ahead: float = 0.065
+    camera_above: float = 0.0
     baseline: float = 0.10
     image_width: int = 320
     image_height: int = 240
@@ -60,15 +61,16 @@ class DexterModel:
     pan_high: float = 1.2
     tilt_low: float = 0.0
     tilt_high: float = 1.4
-    head_rest: tuple[float, float] = (0.0, 0.9)
+    head_rest: tuple[float, float] = (0.16, 0.71)  # looking a little right: small_hidden out of view
     head_speed: float = 2.0  # rad/s
 
     # objects: a ball up to this radius is held on a stick (moves at the scene's velocity,
     # contact does not move it); a larger one lies free on the table and rolls when pushed
     held_radius: float = 0.08
     ball_mass: float = 0.5  # kg, the free ball
-    rolling_damping: float = 0.2  # N s/m, the free ball's rolling resistance
-    contact_damping: float = 4.0  # N s/m per touching fingertip (and the palm), free ball only
+    rolling_damping: float = 2.0  # N s/m, the free ball's rolling resistance (viscous: no static hold)
+    contact_damping: float = 1.0  # N s/m per touching fingertip (and the palm), free ball only
+    fingertip_friction: float = 0.6  # two opposed hands hold the free ball while |sum P| <= this * sum |P|
 
     # perception
     velocity_window: int = 10  # ticks: finite-difference span of the perceived velocity
@@ -93,15 +95,15 @@ class DexterModel:
 FIELDS = tuple(f.name for f in fields(DexterModel))
 
 
-def model_with(**options: Any) -> DexterModel:
-    """The default model with some numbers changed: ``model_with(pixel_noise=0.5)``."""
+def model_with(base: DexterModel | None = None, **options: Any) -> DexterModel:
+    """``base`` (the default model) with some numbers changed: ``model_with(pixel_noise=0.5)``."""
     unknown = sorted(set(options) - set(FIELDS))
     if unknown:
         from cbl.errors import did_you_mean
 
         raise CblUsageError(f"kinematic plant: unknown option '{unknown[0]}'"
                             f"{did_you_mean(unknown[0], list(FIELDS))}")
-    m = replace(DexterModel(), **options)
+    m = replace(base if base is not None else DexterModel(), **options)
     _validate(m)
     return m
 
@@ -115,7 +117,7 @@ def _validate(m: DexterModel) -> None:
     for name in positive:
         if not getattr(m, name) > 0:
             raise CblUsageError(f"kinematic plant: {name} must be > 0, not {getattr(m, name)}")
-    for name in ("pixel_noise", "force_noise", "rolling_damping", "contact_damping",
+    for name in ("contact_threshold", "pixel_noise", "force_noise", "rolling_damping", "contact_damping",
                  "motion_threshold", "midline_margin"):
         if not getattr(m, name) >= 0:
             raise CblUsageError(f"kinematic plant: {name} must be >= 0, not {getattr(m, name)}")

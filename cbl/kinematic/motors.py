@@ -53,7 +53,7 @@ class SpeedLimit:
 
     def apply(self, dq: np.ndarray) -> None:
         r = np.divide(np.abs(dq, out=self._ratio), self.per_tick, out=self._ratio)
-        worst = np.maximum.reduceat(r, PARTS)
-        if worst.max() > 1.0:
+        if r.max() > 1.0:  # the common case needs no scaling
+            worst = np.maximum.reduceat(r, PARTS)
             np.maximum(worst, 1.0, out=self._scale)
             dq /= self._scale[self._part]

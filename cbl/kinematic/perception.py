@@ -79,6 +79,11 @@ class Perception:
         self.r_hat = math.dist(x, o) * math.sin(math.atan(rad_px / F))
         self._update_model(time, x)
 
+    def repeat(self, time: float) -> None:
+        """A frame identical to the last (nothing in view moved, no noise): record it again."""
+        if self.x_hat is not None:
+            self._update_model(time, self.x_hat)
+
     def _update_model(self, time: float, x: tuple[float, float, float]) -> None:
         h = self._history
         h.append((time, x))
