@@ -1,0 +1,58 @@
+"""The paper's programs, unchanged, on the kinematic Dexter with the real controllers and
+interpreter (cbl.control, cbl.runtime)."""
+
+from __future__ import annotations
+
+import pytest
+
+from cbl.kinematic import KinematicPlant
+from cbl.lang.load import load_program
+from cbl.runtime.interpreter import Interpreter
+
+
+@pytest.fixture(scope="module")
+def by_hand(programs_dir):
+    return load_program(programs_dir / "reach_touch_by_hand.cbl")
+
+
+def run(checked, program, scene, seed=0, only=None):
+    plant = KinematicPlant(checked.robot)
+    interp = Interpreter(checked, plant)
+    ep = interp.run_episode(program, scene=scene, seed=seed, only=only)
+    return ep, plant
+
+
+def last_binding(ep):
+    return [t.binding for t in ep.result.transitions if t.depth == 0 and t.binding][-1]
+
+
+def test_reach_touch_by_hand_touches_the_small_ball_in_front(by_hand):
+    ep, plant = run(by_hand, "reach_touch_by_hand", "small_front", only=["arm_left", "hand_left"])
+    assert ep.goal and ep.result.transitions[-1].next_state[-1] == "1"
+    states = [t.next_state for t in ep.result.transitions if t.depth == 0]
+    assert ("X", "0", "-") in states  # reaching before any contact, as in Fig. 4
+    assert max(abs(f - 2.0) for f in plant.signal("f_hand_left")) < 0.3
+
+
+def test_cycling_through_hands_finds_the_right_one(by_hand):
+    ep, _ = run(by_hand, "reach_touch_by_hand", "small_right")
+    assert ep.goal
+    assert ("f_hand_right", "hand_right") in last_binding(ep)
+
+
+def test_a_two_handed_touch_holds_the_large_ball(by_hand):
+    ep, plant = run(by_hand, "reach_touch_by_hand", "large_center", only=["arm_both", "hand_both"])
+    assert ep.goal
+    assert ("x_sat", "arm_both") in last_binding(ep)
+    assert max(abs(f - 2.0) for f in plant.signal("f_hand_both")) < 0.4
+
+
+def test_one_hand_on_the_large_ball_never_reaches_the_goal(by_hand):
+    ep, _ = run(by_hand, "reach_touch_by_hand", "large_center", only=["arm_left", "hand_left"])
+    assert not ep.goal
+
+
+def test_saccade_track_finds_the_hidden_ball(by_hand):
+    ep, plant = run(by_hand, "saccade_track", "small_hidden", seed=2)
+    assert ep.goal
+    assert plant.signal("q_sat") is not None
