@@ -19,7 +19,8 @@ def cbl(*args: str, cwd: Path) -> subprocess.Popen:
 
 
 def run_args(progress: Path, episodes: int) -> list[str]:
-    return ["run", str(PROGRAM), "--experiment", "planar_staged", "--plant", "planar",
+    return ["run", str(PROGRAM), "--program", "learn_reach_touch", "--scene", "front",
+            "--scene", "hidden", "--plant", "planar",
             "--episodes", str(episodes), "--seed", "5", "--no-record", "--progress", str(progress)]
 
 
