@@ -1,0 +1,114 @@
+"""Wall time of the paper's Fig. 5 run (staged, concurrent, flat: 3 x 100 trials x 200 episodes).
+
+By default a sample of trials per condition runs in this process with timers around the plant's
+physics (``plant.step``), the control (controllers, predicates and the interpreter's loop) and
+learning (Q-learning, psi's ranking, recording and tree fits); the full run's wall time on this
+machine is extrapolated from it for ``--jobs`` parallel processes. ``--full`` runs the real
+thing through ``cbl learn`` and times it.
+
+    python benchmarks/experiment.py --plant mujoco --sample 2
+    python benchmarks/experiment.py --plant kinematic --sample 4
+    python benchmarks/experiment.py --plant kinematic --full --jobs 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+FILE = ROOT / "programs" / "experiments.cbl"
+CONDITIONS = ("staged", "concurrent", "flat")
+
+
+class Timer:
+    def __init__(self) -> None:
+        self.total = 0.0
+
+    def wrap(self, obj, name: str) -> None:
+        fn = getattr(obj, name)
+        timer = self
+
+        def timed(*a, **k):
+            t = time.perf_counter()
+            try:
+                return fn(*a, **k)
+            finally:
+                timer.total += time.perf_counter() - t
+
+        setattr(obj, name, timed)
+
+
+def sample(plant_kind: str, trials: int, episodes: int) -> dict[str, float]:
+    from cbl.lang.load import load_program
+    from cbl.learn import binder as binder_mod
+    from cbl.learn import declarative, procedural
+    from cbl.learn.trial import plan_of, run_trial
+    from cbl.plants import make_plant
+
+    checked = load_program(FILE)
+    physics, learning = Timer(), Timer()
+    learning.wrap(declarative.QPolicy, "choose")
+    learning.wrap(declarative.QPolicy, "observe")
+    learning.wrap(binder_mod.ProceduralBinder, "rank")
+    learning.wrap(binder_mod.ProceduralBinder, "record")
+    learning.wrap(procedural.ProceduralPolicy, "fit")
+    out: dict[str, float] = {}
+    total_wall = 0.0
+    for cond in CONDITIONS:
+        t0 = time.perf_counter()
+        for trial in range(trials):
+            plant = make_plant(plant_kind, checked.robot)
+            physics.wrap(plant, "step")
+            plan = plan_of(checked.experiments[cond], seed=0, trial=trial, episodes=episodes)
+            run_trial(checked, plan, plant, greedy_runs=False)
+        wall = time.perf_counter() - t0
+        out[cond] = wall / trials
+        total_wall += wall
+    out["physics"] = physics.total / total_wall
+    out["learning"] = learning.total / total_wall
+    out["control"] = 1.0 - out["physics"] - out["learning"]
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic"))
+    ap.add_argument("--sample", type=int, default=2, help="trials per condition to time")
+    ap.add_argument("--episodes", type=int, default=200)
+    ap.add_argument("--trials", type=int, default=100, help="trials of the full run")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--full", action="store_true", help="run the whole thing with cbl learn")
+    a = ap.parse_args()
+    if a.full:
+        with tempfile.TemporaryDirectory() as out:
+            t = time.perf_counter()
+            cmd = [sys.executable, "-m", "cbl.cli", "learn", str(FILE), "--out", out,
+                   "--plant", a.plant, "--trials", str(a.trials), "--episodes", str(a.episodes),
+                   "--jobs", str(a.jobs)]
+            for c in CONDITIONS:
+                cmd += ["--experiment", c]
+            subprocess.run(cmd, check=True)
+            wall = time.perf_counter() - t
+        print(f"full Fig. 5 run, {a.plant}: 3 x {a.trials} x {a.episodes} in {wall / 60:.1f} min "
+              f"on {a.jobs} processes")
+        return
+    s = sample(a.plant, a.sample, a.episodes)
+    per_trial = sum(s[c] for c in CONDITIONS)
+    full = per_trial * a.trials / a.jobs
+    print(f"plant {a.plant}, {a.sample} trial(s) x {a.episodes} episodes per condition, one process")
+    for c in CONDITIONS:
+        print(f"  {c:<11} {s[c]:8.1f} s per trial  ({s[c] / a.episodes * 1000:6.1f} ms per episode)")
+    print(f"  shares of the time: physics {s['physics']:.0%}, control {s['control']:.0%}, "
+          f"learning {s['learning']:.0%}")
+    print(f"full Fig. 5 run (3 x {a.trials} x {a.episodes}) on {a.jobs} processes: "
+          f"~{full / 60:.1f} min (target < 15 min); ratio to target {full / 900:.2f}")
+
+
+if __name__ == "__main__":
+    main()
