@@ -68,18 +68,24 @@ def test_one_push_sends_the_free_ball_away_and_it_rolls_to_a_stop():
     assert ball.position[1] > 0 and abs(ball.velocity[1]) < 1e-3
 
 
-def test_opposed_pushes_hold_the_ball_and_it_moves_with_the_palms():
+def test_opposed_pushes_squeeze_the_ball_to_their_balance():
     ball = free_ball()
-    pushes = [Push(0.0, 1.0, 6.0, 3.0, 0.1, 0.0), Push(0.0, -1.0, 5.5, 3.0, 0.1, 0.0)]
-    for _ in range(10):
-        step_ball(ball, pushes, 0.5, 2.0, DT, friction=0.6)
-    assert np.allclose(ball.velocity[:2], [0.1, 0.0])
-    assert math.isclose(ball.position[0], 0.51) and ball.position[1] == 0.0
+    # equal pushes from both sides: it stays
+    step_ball(ball, [Push(0.0, 1.0, 6.0, 3.0, 0.1, 0.0, 1000.0),
+                     Push(0.0, -1.0, 6.0, 3.0, 0.1, 0.0, 1000.0)], 0.5, 2.0, DT)
+    assert np.allclose(ball.position, [0.5, 0.0, 0.75]) and not ball.velocity.any()
+    # the stronger push moves it toward the weaker hand, to where the linearised pushes balance
+    step_ball(ball, [Push(0.0, 1.0, 6.0, 3.0, 0.0, 0.0, 1000.0),
+                     Push(0.0, -1.0, 4.0, 3.0, 0.0, 0.0, 1000.0)], 0.5, 2.0, DT)
+    assert np.isclose(ball.position[1], 2.0 / 2000.0) and ball.position[0] == 0.5
 
 
-def test_unbalanced_or_frictionless_pushes_do_not_hold():
-    for pushes, friction in (([Push(0.0, 1.0, 6.0, 3.0, 0.0, 0.0), Push(0.0, -1.0, 0.5, 3.0, 0.0, 0.0)], 0.6),
-                             ([Push(0.0, 1.0, 6.0, 3.0, 0.0, 0.0), Push(0.0, -1.0, 5.5, 3.0, 0.0, 0.0)], 0.0)):
-        ball = free_ball()
-        step_ball(ball, pushes, 0.5, 2.0, DT, friction)
-        assert ball.velocity[1] > 0
+def test_a_squeeze_leaves_the_ball_free_across_its_axis():
+    ball = free_ball()
+    tilted = [Push(0.3, 0.954, 6.0, 3.0, 0.0, 0.0, 1000.0), Push(0.3, -0.954, 6.0, 3.0, 0.0, 0.0, 1000.0)]
+    step_ball(ball, tilted, 0.5, 2.0, DT)
+    assert ball.velocity[0] > 0 and abs(ball.velocity[1]) < 1e-12  # pushed forward, not sideways
+    side = [Push(0.0, 1.0, 6.0, 3.0, 0.0, 0.0), Push(1.0, 0.0, 6.0, 3.0, 0.0, 0.0)]  # not opposed
+    ball = free_ball()
+    step_ball(ball, side, 0.5, 2.0, DT)
+    assert ball.velocity[0] > 0 and ball.velocity[1] > 0

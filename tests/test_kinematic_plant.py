@@ -127,21 +127,48 @@ def numeric_jacobian(p, sensor, effector, h=1e-6):
     return np.column_stack(cols)
 
 
-@pytest.mark.parametrize("scene,arm,pairs", [
-    ("small_front", "arm_left", [("f_hand_left", "hand_left"), ("f_hand_left", "arm_left"),
-                                 ("f_hand_left", "hand_both"), ("f_hand_left", "arm_both"),
-                                 ("q_sat", "head")]),
-    ("large_center", "arm_both", [("f_hand_both", "hand_both"), ("f_hand_both", "arm_both"),
-                                  ("f_hand_both", "hand_right"), ("f_hand_right", "arm_right")]),
-])
-def test_jacobians_match_finite_differences(dexter, scene, arm, pairs):
-    p = touching_plant(dexter, scene, arm)
-    for s, e in pairs:
+def test_jacobians_match_finite_differences(dexter):
+    p = touching_plant(dexter, "small_front", "arm_left")
+    for s, e in [("f_hand_left", "hand_left"), ("f_hand_left", "arm_left"),
+                 ("f_hand_left", "hand_both"), ("f_hand_left", "arm_both"), ("q_sat", "head")]:
         assert p.signal(s) is not None, s
         J = p.signal_jacobian(s, e).copy()
         num = numeric_jacobian(p, s, e)
         assert np.allclose(J, num, rtol=1e-4, atol=1e-3), (s, e, J, num)
     assert np.array_equal(p.signal_jacobian("theta_head", "head"), np.eye(2))
+
+
+def one_tick_response(p, sensor, effector, h=1e-5):
+    """d signal / d command over one tick, the ball free to settle (a squeeze moves it)."""
+    q0, pos, vel = p.q.copy(), p.ball.position.copy(), p.ball.velocity.copy()
+
+    def replay(k):
+        p.q[:], p.ball.position[:], p.ball.velocity[:] = q0, pos, vel
+        p.invalidate()
+        for side in ("left", "right"):
+            p._prev_cp[side][:] = p.arm(side).cp
+        dq = np.zeros(p.motor_indices(effector).size)
+        if k is not None:
+            dq[k] = h
+        p.apply(p.motor_indices(effector), dq)
+        p.step()
+        return p.signal(sensor).copy()
+
+    base = replay(None)
+    return np.column_stack([(replay(k) - base) / h for k in range(p.motor_indices(effector).size)])
+
+
+def test_squeeze_jacobians_include_the_ball_settling(dexter):
+    p = touching_plant(dexter, "large_center", "arm_both")
+    assert p.grasp() is not None
+    for s, e in [("f_hand_both", "hand_both"), ("f_hand_both", "arm_both"),
+                 ("f_hand_right", "hand_right"), ("f_hand_left", "arm_left")]:
+        J = p.signal_jacobian(s, e).copy()
+        got = one_tick_response(p, s, e)
+        scale = np.abs(J).max()
+        assert np.abs(J - got).max() < 0.1 * scale, (s, e, J, got)
+        if s == "f_hand_both" and e == "hand_both":  # the left's flexion moves the right's forces
+            assert np.abs(J[3:, 1:4]).max() > 0.1 * scale
 
 
 def test_apply_adds_up_and_the_limits_hold(plant):

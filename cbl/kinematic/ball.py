@@ -13,8 +13,12 @@ the contact springs' damping acting on the relative velocity along each push axi
 (P_h the push of hand h along its unit axis a_h toward the ball, c_h its contact damping, v_h
 its palm velocity), integrated semi-implicitly (the damping terms implicit). One hand only
 bumps the ball away. Two hands pressing from opposite sides (axes more than 120 degrees apart)
-hold it by fingertip friction while the pushes' resultant stays within ``friction`` times their
-sum: then it moves with the palms (their mean velocity), a grasp; past that it slips and rolls.
+*squeeze* it: along the squeeze axis it settles within the tick where the two pushes balance
+(one Newton step on P_a(x) = P_b(x) with the pushes' stiffnesses: the squeeze's own dynamics,
+~10 Hz, are faster than the control loop), so it goes where the palms take it; across the
+axis it rolls as a free ball under the pushes' components there (its velocity keeps only
+that part: let go, it does not fly off along the old squeeze axis). Tangential fingertip
+friction is not modelled: palms slide over the ball's surface.
 """
 
 from __future__ import annotations
@@ -40,7 +44,9 @@ class Ball:
 @dataclass(frozen=True)
 class Push:
     """One hand's push on the free ball this tick: along the unit axis (ax, ay) in the table
-    plane, ``force`` newtons, damping ``damping`` N s/m, the palm moving at (vx, vy) m/s."""
+    plane, ``force`` newtons (the push's part in the plane, P h with h the axis' horizontal
+    part), ``stiffness`` S h^2 (N/m, S = -dP/dD: the planar push lost per metre the ball moves
+    away in the plane), damping ``damping`` N s/m, the palm moving at (vx, vy) m/s."""
 
     ax: float
     ay: float
@@ -48,6 +54,7 @@ class Push:
     damping: float
     vx: float
     vy: float
+    stiffness: float = 0.0
 
 
 def draw_ball(scene: SceneDef, rng: np.random.Generator, held_radius: float,
@@ -89,8 +96,7 @@ def holder_stop(robot: Robot) -> Callable[[float], float | None]:
     return stop_y
 
 
-def step_ball(ball: Ball, pushes: list[Push], mass: float, rolling: float, dt: float,
-              friction: float = 0.0) -> None:
+def step_ball(ball: Ball, pushes: list[Push], mass: float, rolling: float, dt: float) -> None:
     """Advance the ball one tick: a held ball at constant velocity, a free one as above."""
     v = ball.velocity
     if not ball.free:
@@ -102,13 +108,7 @@ def step_ball(ball: Ball, pushes: list[Push], mass: float, rolling: float, dt: f
             ball.position += v * dt
             ball.travel -= dt
         return
-    if _grasped(pushes, friction):
-        vx = sum(p.vx for p in pushes) / len(pushes)
-        vy = sum(p.vy for p in pushes) / len(pushes)
-        v[0], v[1], v[2] = vx, vy, 0.0
-        ball.position[0] += vx * dt
-        ball.position[1] += vy * dt
-        return
+    squeeze = grasped(pushes)
     # (m + dt b) v' + dt sum c (v' . a) a = m v + dt sum (P + c v_h . a) a, in the table plane
     m = mass + dt * rolling
     a11, a12, a22 = m, 0.0, m
@@ -124,21 +124,42 @@ def step_ball(ball: Ball, pushes: list[Push], mass: float, rolling: float, dt: f
     det = a11 * a22 - a12 * a12
     vx = (a22 * bx - a12 * by) / det
     vy = (a11 * by - a12 * bx) / det
+    if squeeze:
+        vx, vy = _squeeze(ball, pushes[0], pushes[1], vx, vy)
     v[0], v[1], v[2] = vx, vy, 0.0
     ball.position[0] += vx * dt
     ball.position[1] += vy * dt
 
 
-def _grasped(pushes: list[Push], friction: float) -> bool:
-    """Two pushes from opposite sides whose resultant friction can bear."""
-    if len(pushes) < 2 or friction <= 0.0:
+def grasped(pushes: list[Push]) -> bool:
+    """Two pushes from opposite sides (axes more than 120 degrees apart): a squeeze."""
+    if len(pushes) != 2:
         return False
-    a, b = pushes[0], pushes[1]
-    if a.ax * b.ax + a.ay * b.ay > -0.5:
-        return False
-    fx = a.force * a.ax + b.force * b.ax
-    fy = a.force * a.ay + b.force * b.ay
-    return math.hypot(fx, fy) <= friction * (a.force + b.force)
+    a, b = pushes
+    return a.ax * b.ax + a.ay * b.ay <= -0.5
+
+
+def _axis(a: Push, b: Push) -> tuple[float, float]:
+    """The squeeze axis, from hand a toward hand b."""
+    nx, ny = a.ax - b.ax, a.ay - b.ay
+    n = math.hypot(nx, ny)
+    return nx / n, ny / n
+
+
+MAX_SETTLE = 0.01  # m per tick: the balance step is a linearisation, keep it small
+
+
+def _squeeze(ball: Ball, a: Push, b: Push, vx: float, vy: float) -> tuple[float, float]:
+    """Settle the ball at the balance along the axis; of the free dynamics' velocity (vx, vy)
+    only the part across the axis remains."""
+    nx, ny = _axis(a, b)
+    s = a.stiffness + b.stiffness
+    shift = (a.force - b.force) / s if s > 0.0 else 0.0
+    shift = max(-MAX_SETTLE, min(MAX_SETTLE, shift))
+    ball.position[0] += shift * nx
+    ball.position[1] += shift * ny
+    across = vx * -ny + vy * nx
+    return -across * ny, across * nx
 
 
 def planar_axis(frm: np.ndarray, to: np.ndarray) -> tuple[float, float] | None:

@@ -21,8 +21,11 @@ orientation beyond its control point is not modelled.
 
 Jacobians: df/dbeta = k L (rho cos(beta) + (z - D) sin(beta)) / d, and df/dD = -k (D - z) / d
 (D moves with the arm through |cp - c|). ``push`` is the force the fingertips and the palm
-(a spring ``palm_k`` when the palm itself is inside the ball, D < r) exert on the ball along the
-axis from the palm toward its centre.
+(a spring ``palm_stiffness`` when the palm itself is inside the ball, D < r) exert on the ball
+along the axis from the palm toward its centre, P = sum_i f_i (D - z_i) / d_i (+ palm), and
+``stiffness`` = -dP/dD = -sum_i (df_i/dD (D - z_i)/d_i + f_i rho_i^2 / d_i^3) (+ palm): how
+much the push falls as the ball moves away along the axis; ``dpush`` = dP/dbeta_i =
+df_i/dbeta_i (D - z_i)/d_i + f_i L rho_i (sin(beta_i) rho_i - cos(beta_i)(z_i - D)) / d_i^3.
 """
 
 from __future__ import annotations
@@ -43,13 +46,16 @@ class HandGeometry:
 @dataclass
 class Contact:
     """One hand's contact this tick: forces (3), dforce/dflexion (3), dforce/dD (3), the
-    number of fingertips touching, and the push on the ball along the palm axis (N)."""
+    number of fingertips touching, the push on the ball along the palm axis (N) and its
+    stiffness -dP/dD (N/m)."""
 
     force: list[float]
     dforce: list[float]
     dforce_dD: list[float]
     touching: int
     push: float
+    stiffness: float = 0.0
+    dpush: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 NO_CONTACT = Contact([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], 0, 0.0)
@@ -65,7 +71,8 @@ def contact(g: HandGeometry, b1: float, b2: float, b3: float, distance: float,
         return NO_CONTACT
     k, L, base = g.stiffness, g.finger, g.base
     force, dforce, dD = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
-    push = 0.0
+    dpush = [0.0, 0.0, 0.0]
+    push = stiffness = 0.0
     touching = 0
     for i, b in enumerate((b1, b2, b3)):
         c, s = math.cos(b), math.sin(b)
@@ -79,6 +86,9 @@ def contact(g: HandGeometry, b1: float, b2: float, b3: float, distance: float,
             dforce[i] = k * L * (rho * c + dz * s) / d
             dD[i] = k * dz / d
             push -= force[i] * dz / d  # the normal's axial part: (D - z) / d
+            stiffness += dD[i] * dz / d - force[i] * rho * rho / (d * d * d)
+            dpush[i] = -dforce[i] * dz / d + force[i] * L * rho * (s * rho - c * dz) / (d * d * d)
     if D < radius:
         push += g.palm_stiffness * (radius - D)
-    return Contact(force, dforce, dD, touching, push)
+        stiffness += g.palm_stiffness
+    return Contact(force, dforce, dD, touching, push, stiffness, tuple(dpush))

@@ -6,10 +6,18 @@ nominal 0.8 m before any): the image Jacobian needs a depth, and a robot only ha
 
 Forces: a hand's three forces depend on its own flexions (df_i/dbeta_i, cbl.kinematic.hand;
 the spread column is zero) and on its arm through the distance delta = |cp - c| between
-control point and ball centre: df_i/dq_arm = df_i/dD u^T J_cp, with u = (cp - c) / delta. A
-sensor and an effector on different sides have no entry (``None``); the unions
-(``hand_both``, ``arm_both``, ``f_hand_both``) are assembled from the per-hand blocks, each
-Jacobian into its own preallocated buffer.
+control point and ball centre: df_i/dq_arm = df_i/dD u^T J_cp, with u = (cp - c) / delta.
+While two hands grasp the free ball it sits where their pushes balance (cbl.kinematic.ball),
+so a change of either hand moves it along the squeeze axis by
+
+    dx = (h_a dP_a - h_b dP_b) / (S_a h_a^2 + S_b h_b^2),   dP = dP/dbeta dbeta - S ddelta
+
+and every force of both hands changes with it (df_a += df_a/dD h_a dx, df_b -= df_b/dD h_b dx):
+the quasi-static Jacobian, without which a touch controller would fight the coupling. All six
+forces' Jacobian over (hand_left, hand_right, arm_left, arm_right) is built once per tick and
+each (sensor, effector) pair takes its rows and columns into its own buffer; a sensor and an
+effector on different sides have no entry (``None``: the grasp's cross-coupling is in the
+``f_hand_both`` Jacobians only).
 """
 
 from __future__ import annotations
@@ -59,37 +67,84 @@ def image_jacobian_of(plant: "KinematicPlant") -> Callable[[], np.ndarray]:
     return jacobian
 
 
+COLS = {"hand_left": (0, 4), "hand_right": (4, 8), "hand_both": (0, 8),
+        "arm_left": (8, 15), "arm_right": (15, 22), "arm_both": (8, 22)}
+ROW_SPAN = {"f_hand_left": (0, 3), "f_hand_right": (3, 6), "f_hand_both": (0, 6)}
+SIDE_OF = {"left": 0, "right": 1}
+
+
 def force_jacobians(plant: "KinematicPlant") -> dict[tuple[str, str], Callable[[], np.ndarray]]:
+    full = _FullForceJacobian(plant)
     out: dict[tuple[str, str], Callable[[], np.ndarray]] = {}
     for sensor, rows in ROWS.items():
         for effector, cols in COLUMNS.items():
-            blocks = []
-            for ri, hand in enumerate(rows):
-                co = 0
-                for kind, side in cols:
-                    if side == hand:
-                        blocks.append((kind, side, 3 * ri, co))
-                    co += WIDTH[kind]
-            if blocks:
-                n = sum(WIDTH[k] for k, _ in cols)
-                out[sensor, effector] = _assembler(plant, np.zeros((3 * len(rows), n)), blocks)
+            if any(side in rows for _, side in cols):
+                out[sensor, effector] = _selection(full, ROW_SPAN[sensor], COLS[effector])
     return out
 
 
-def _assembler(plant: "KinematicPlant", J: np.ndarray,
-               blocks: list[tuple[str, str, int, int]]) -> Callable[[], np.ndarray]:
-    diag = np.arange(3)
+def _selection(full: "_FullForceJacobian", rows: tuple[int, int], cols: tuple[int, int]
+               ) -> Callable[[], np.ndarray]:
+    J = np.zeros((rows[1] - rows[0], cols[1] - cols[0]))
 
     def jacobian() -> np.ndarray:
-        for kind, side, ro, co in blocks:
-            c = plant.contact(side)
-            if kind == "hand":
-                J[ro + diag, co + 1 + diag] = c.dforce
-            else:
-                np.outer(c.dforce_dD, _distance_gradient(plant, side), out=J[ro:ro + 3, co:co + 7])
+        J[:] = full.now()[rows[0]:rows[1], cols[0]:cols[1]]
         return J
 
     return jacobian
+
+
+class _FullForceJacobian:
+    """d(six forces)/d(hand_left, hand_right, arm_left, arm_right), once per tick."""
+
+    def __init__(self, plant: "KinematicPlant"):
+        self.plant = plant
+        self.F = np.zeros((6, 22))
+        self._dx = np.zeros(22)
+        self._tick = -1
+        self._diag = np.arange(3)
+
+    def now(self) -> np.ndarray:
+        p = self.plant
+        if self._tick == p.tick:
+            return self.F
+        F = self.F
+        F.fill(0.0)
+        grad = {}
+        for side, s in SIDE_OF.items():
+            c = p.contact(side)
+            r = 3 * s
+            F[r + self._diag, 4 * s + 1 + self._diag] = c.dforce
+            grad[side] = _distance_gradient(p, side)
+            np.outer(c.dforce_dD, grad[side], out=F[r:r + 3, 8 + 7 * s:15 + 7 * s])
+        g = p.grasp()
+        if g is not None:
+            self._couple(g, grad)
+        self._tick = p.tick
+        return F
+
+    def _couple(self, pushes, grad) -> None:
+        p, F, dx = self.plant, self.F, self._dx
+        a, b = pushes  # left, right
+        denom = a.stiffness + b.stiffness
+        if denom <= 0.0:
+            return
+        ca, cb = p.contact("left"), p.contact("right")
+        ha, hb = _horizontal(p, "left"), _horizontal(p, "right")
+        Sa, Sb = ca.stiffness, cb.stiffness
+        dx.fill(0.0)
+        dx[1:4] = np.multiply(ca.dpush, ha / denom)
+        dx[5:8] = np.multiply(cb.dpush, -hb / denom)
+        dx[8:15] = grad["left"] * (-Sa * ha / denom)
+        dx[15:22] = grad["right"] * (Sb * hb / denom)
+        F[0:3] += np.outer(np.multiply(ca.dforce_dD, ha), dx)
+        F[3:6] += np.outer(np.multiply(cb.dforce_dD, -hb), dx)
+
+
+def _horizontal(plant: "KinematicPlant", side: str) -> float:
+    d = plant.ball.position - plant.arm(side).cp
+    n = float(np.sqrt(d @ d))
+    return float(np.hypot(d[0], d[1])) / max(n, 1e-12)
 
 
 def _distance_gradient(plant: "KinematicPlant", side: str) -> np.ndarray:

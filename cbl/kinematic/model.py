@@ -30,8 +30,8 @@ class DexterModel:
     arm_low: tuple[float, ...] = (-1.5, -2.0, -2.0, -2.6, -2.0, -1.5, -2.5)
     arm_high: tuple[float, ...] = (1.5, 0.8, 2.0, 0.0, 2.0, 1.5, 2.5)
     arm_rest: tuple[float, ...] = (-0.3, -0.1, 0.0, -2.0, 0.0, -0.5, 0.0)  # cp (0.36, -0.36, 1.02)
-    arm_speed: float = 1.0  # largest joint speed (rad/s); an arm's command is scaled to it
-    midline_margin: float = 0.0  # each control point stays this far on its own side of y = 0
+    arm_speed: float = 0.5  # largest joint speed (rad/s); an arm's command is scaled to it
+    midline_margin: float = 0.05  # each control point stays this far on its own side of y = 0
 
     # hands: spread + three one-link fingers (cbl.kinematic.hand)
     finger_base: float = 0.05
@@ -70,7 +70,6 @@ class DexterModel:
     ball_mass: float = 0.5  # kg, the free ball
     rolling_damping: float = 2.0  # N s/m, the free ball's rolling resistance (viscous: no static hold)
     contact_damping: float = 1.0  # N s/m per touching fingertip (and the palm), free ball only
-    fingertip_friction: float = 0.6  # two opposed hands hold the free ball while |sum P| <= this * sum |P|
 
     # perception
     velocity_window: int = 10  # ticks: finite-difference span of the perceived velocity

@@ -17,7 +17,7 @@ import numpy as np
 
 from cbl.errors import CblResourceError, did_you_mean
 from cbl.kinematic.arm import ArmKinematics
-from cbl.kinematic.ball import Ball, Push, draw_ball, holder_stop, planar_axis, step_ball
+from cbl.kinematic.ball import Ball, Push, draw_ball, grasped, holder_stop, planar_axis, step_ball
 from cbl.kinematic.body import HEAD_PART, SIDES, Body
 from cbl.kinematic.camera import HeadPose
 from cbl.kinematic.hand import NO_CONTACT, Contact, contact
@@ -179,6 +179,11 @@ class KinematicPlant:
     def perception(self) -> Perception:
         return self._perception
 
+    @property
+    def tick(self) -> int:
+        """A counter that changes whenever the state may have: the key of per-tick caches."""
+        return self._tick
+
     def invalidate(self) -> None:
         """Forget this tick's cached kinematics, contact and view after writing ``q`` or the
         ball directly (the protocol's own calls never need it)."""
@@ -200,8 +205,7 @@ class KinematicPlant:
             return
         pushes = self._pushes(ball)
         if pushes or ball.velocity.any():
-            step_ball(ball, pushes, m.ball_mass, m.rolling_damping, self.control_dt,
-                      m.fingertip_friction)
+            step_ball(ball, pushes, m.ball_mass, m.rolling_damping, self.control_dt)
             self._view_changed = True
             if not math.isfinite(float(ball.position @ ball.position)):
                 self._status = "the ball's state is not finite"
@@ -209,24 +213,43 @@ class KinematicPlant:
     def _pushes(self, ball: Ball) -> list[Push]:
         """The hands' pushes on the free ball, from the contact at the new configuration."""
         out = []
-        m, dt = self.model, self.control_dt
         self._tick += 1  # the joints moved: contact is computed anew
         for side in SIDES:
             cp = self.body.fk(side).cp
             prev = self._prev_cp[side]
-            vx, vy = float(cp[0] - prev[0]) / dt, float(cp[1] - prev[1]) / dt
+            vx = float(cp[0] - prev[0]) / self.control_dt
+            vy = float(cp[1] - prev[1]) / self.control_dt
             prev[:] = cp
-            c = self._contact(side)
-            axis = planar_axis(cp, ball.position) if c.push > 0.0 else None
-            if axis is None:
-                continue
-            d = ball.position - cp
-            dist = float(np.sqrt(d @ d))
-            horizontal = math.hypot(float(d[0]), float(d[1])) / max(dist, 1e-12)
-            palm = self._hand.palm_to_cp + dist < ball.radius
-            damping = m.contact_damping * (c.touching + (1 if palm else 0))
-            out.append(Push(axis[0], axis[1], c.push * horizontal, damping, vx, vy))
+            push = self._push(side, ball, vx, vy)
+            if push is not None:
+                out.append(push)
         return out
+
+    def _push(self, side: str, ball: Ball, vx: float = 0.0, vy: float = 0.0) -> Push | None:
+        """One hand's push on the free ball now (the palm moving at vx, vy), or None."""
+        c = self._contact(side)
+        if c.push <= 0.0:
+            return None
+        cp = self.body.fk(side).cp
+        axis = planar_axis(cp, ball.position)
+        if axis is None:
+            return None
+        d = ball.position - cp
+        dist = float(np.sqrt(d @ d))
+        h = math.hypot(float(d[0]), float(d[1])) / max(dist, 1e-12)
+        palm = self._hand.palm_to_cp + dist < ball.radius
+        damping = self.model.contact_damping * (c.touching + (1 if palm else 0))
+        return Push(axis[0], axis[1], c.push * h, damping, vx, vy, c.stiffness * h * h)
+
+    def grasp(self) -> tuple[Push, Push] | None:
+        """The two hands' pushes when they grasp the free ball now (cbl.kinematic.ball)."""
+        ball = self.ball
+        if ball is None or not ball.free:
+            return None
+        a, b = self._push("left", ball), self._push("right", ball)
+        if a is None or b is None or not grasped([a, b]):
+            return None
+        return a, b
 
     # --- perception -------------------------------------------------------------------------
 
