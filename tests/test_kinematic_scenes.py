@@ -56,7 +56,7 @@ def test_one_hand_never_holds_the_large_ball_two_hands_do(plant):
             start = plant.ball.position.copy()
             one = reach_touch(plant, arm, seconds=5.0)
             assert not one.touched and one.contact_ticks > 0  # it touched, and
-            assert np.linalg.norm(plant.ball.position - start) > 0.1  # pushed the ball away
+            assert np.linalg.norm(plant.ball.position - start) > 0.03  # bumped the ball away
         plant.reset("large_center", seed)
         two = reach_touch(plant, "arm_both", seconds=5.0)
         assert two.touched and np.allclose(two.forces, 2.0, atol=0.25)

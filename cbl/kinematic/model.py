@@ -68,8 +68,8 @@ class DexterModel:
     # contact does not move it); a larger one lies free on the table and rolls when pushed
     held_radius: float = 0.08
     ball_mass: float = 0.5  # kg, the free ball
-    rolling_damping: float = 2.0  # N s/m, the free ball's rolling resistance (viscous: no static hold)
-    contact_damping: float = 1.0  # N s/m per touching fingertip (and the palm), free ball only
+    rolling_damping: float = 5.0  # N s/m, the free ball's rolling resistance (viscous: no static hold)
+    contact_damping: float = 10.0  # N s/m per touching fingertip (and the palm), free ball only
 
     # perception
     velocity_window: int = 10  # ticks: finite-difference span of the perceived velocity
