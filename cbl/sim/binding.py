@@ -32,6 +32,7 @@ class Motors:
     lower: np.ndarray
     upper: np.ndarray
     band: np.ndarray  # following error: how far a command may lead the measured joint (rad)
+    speed: np.ndarray  # the joints' speed limits (rad/s)
     servo: np.ndarray  # actuator ids of every position servo the plant drives
     servo_motor: np.ndarray  # the motor each of those servos follows
 
@@ -86,8 +87,11 @@ class ObjectBinding:
     radius: tuple[float, float]
     stop_y: float | None  # a moving holder stops at |y| = stop_y (robot frame)
     rest_z: float | None  # a free object rests with its centre at rest_z + radius
+    rest_mocap: int  # mocap index of a movable support (a stand) set down under it, or -1
     park: np.ndarray  # world position while another object is presented
     mass: float
+    backstop: int = -1  # mocap index of a stop set down touching the ball's far side, or -1
+    backstop_gap: float = 0.0  # from the stop's origin to its face toward the ball (m)
 
 
 @dataclass(frozen=True)
@@ -152,6 +156,7 @@ class _Binder:
         m, t = self.m, self.t
         names: list[str] = []
         band: list[float] = []
+        speed: list[float] = []
         also: dict[int, list[int]] = {}
         own: dict[str, tuple[list[int], list[int]]] = {}
         for e, d in self.robot.effectors.items():
@@ -161,6 +166,7 @@ class _Binder:
             key = f"effectors.{e}.mujoco"
             js = t.strings(mj, "joints", f"{key}.joints")
             fe = t.number(mj, "following_error", f"{key}.following_error", 0.1, positive=True)
+            sp = t.number(mj, "speed", f"{key}.speed", 2.0, positive=True)
             first = len(names)
             for j in js:
                 self.id(OBJ.mjOBJ_JOINT, j, f"{key}.joints")
@@ -168,6 +174,7 @@ class _Binder:
                     raise t.fail(f"{key}.joints", f"joint '{j}' already belongs to another effector")
                 names.append(j)
                 band.append(fe)
+                speed.append(sp)
             for j, followers in t.table(mj, "also", f"{key}.also", required=False).items():
                 if j not in js:
                     raise t.fail(f"{key}.also", f"'{j}' is not one of this effector's joints")
@@ -187,7 +194,7 @@ class _Binder:
         servo, servo_motor = self.servos(names, jid, also)
         motors = Motors(tuple(names), m.jnt_qposadr[jid].copy(), m.jnt_dofadr[jid].copy(),
                         m.jnt_range[jid, 0].copy(), m.jnt_range[jid, 1].copy(), np.array(band),
-                        servo, servo_motor)
+                        np.array(speed), servo, servo_motor)
         out = {e: EffectorBinding(e, np.array(ix, dtype=np.intp), tuple(s))
                for e, (ix, s) in own.items()}
         for e, d in self.robot.effectors.items():
@@ -197,6 +204,7 @@ class _Binder:
 
     def servos(self, names: list[str], jid: np.ndarray,
                also: dict[int, list[int]]) -> tuple[np.ndarray, np.ndarray]:
+        """Every motor joint (and each of its ``also`` followers) has one position servo."""
         m = self.m
         by_joint: dict[int, list[int]] = {}
         for a in range(m.nu):
@@ -206,7 +214,7 @@ class _Binder:
         for k, j in enumerate(jid):
             for target in [int(j), *also.get(k, [])]:
                 acts = by_joint.get(target, [])
-                if len(acts) != 1 or m.actuator_biastype[acts[0]] != mujoco.mjtBias.mjBIAS_AFFINE:
+                if len(acts) != 1 or not _is_position(m, acts[0]):
                     raise self.t.fail("effectors", f"joint '{m.joint(target).name}' needs exactly "
                                                    "one position servo in the model")
                 servo.append(acts[0])
@@ -339,21 +347,54 @@ class _Binder:
                 holder = int(m.body_mocapid[hb])
                 if holder < 0:
                     raise t.fail(f"{key}.holder", f"body '{o['holder']}' is not a mocap body")
-            rest_z = None
-            if "rest_on" in o:
-                g = self.id(OBJ.mjOBJ_GEOM, t.string(o, "rest_on", f"{key}.rest_on"), f"{key}.rest_on")
-                d = mujoco.MjData(m)
-                mujoco.mj_kinematics(m, d)
-                rest_z = float(d.geom_xpos[g, 2] + m.geom_size[g, 2])
+            rest_z, rest_mocap = self.support(o, key)
             lo, hi = t.numbers(o, "radius", f"{key}.radius", 2)
+            stop, gap = self.backstop(o, key)
             j = int(m.body_jntadr[body])
             out[name] = ObjectBinding(
-                name, body, geom, int(m.jnt_qposadr[j]), int(m.jnt_dofadr[j]), holder, (lo, hi),
-                t.number(o, "stop_y", f"{key}.stop_y") if "stop_y" in o else None, rest_z,
-                np.array(t.numbers(o, "park", f"{key}.park", 3)), float(m.body_mass[body]))
+                name=name, body=body, geom=geom, qadr=int(m.jnt_qposadr[j]),
+                dofadr=int(m.jnt_dofadr[j]), holder=holder, radius=(lo, hi),
+                stop_y=t.number(o, "stop_y", f"{key}.stop_y") if "stop_y" in o else None,
+                rest_z=rest_z, rest_mocap=rest_mocap,
+                park=np.array(t.numbers(o, "park", f"{key}.park", 3)),
+                mass=float(m.body_mass[body]), backstop=stop, backstop_gap=gap)
         if not out:
             raise t.fail("mujoco.objects", "names no object")
         return out
+
+
+    def support(self, o: Mapping[str, Any], key: str) -> tuple[float | None, int]:
+        """The height a free ball rests on (the top of a box or cylinder) and, when that geom
+        belongs to a mocap body (a stand), the mocap set down under the ball."""
+        if "rest_on" not in o:
+            return None, -1
+        m = self.m
+        g = self.id(OBJ.mjOBJ_GEOM, self.t.string(o, "rest_on", f"{key}.rest_on"), f"{key}.rest_on")
+        half = {int(mujoco.mjtGeom.mjGEOM_BOX): 2, int(mujoco.mjtGeom.mjGEOM_CYLINDER): 1}.get(int(m.geom_type[g]))
+        if half is None:
+            raise self.t.fail(f"{key}.rest_on", f"geom '{o['rest_on']}' must be a box or a cylinder")
+        d = mujoco.MjData(m)
+        mujoco.mj_kinematics(m, d)
+        top = float(d.geom_xpos[g, 2] + m.geom_size[g, half])
+        return top, int(m.body_mocapid[m.geom_bodyid[g]])
+
+    def backstop(self, o: Mapping[str, Any], key: str) -> tuple[int, float]:
+        """A mocap body with one box, set down against the far side (+x) of a free ball."""
+        if "backstop" not in o:
+            return -1, 0.0
+        m = self.m
+        name = self.t.string(o, "backstop", f"{key}.backstop")
+        b = self.id(OBJ.mjOBJ_BODY, name, f"{key}.backstop")
+        g = int(m.body_geomadr[b])
+        if m.body_mocapid[b] < 0 or m.body_geomnum[b] != 1 or m.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX:
+            raise self.t.fail(f"{key}.backstop", f"body '{name}' must be a mocap body with one box")
+        return int(m.body_mocapid[b]), float(m.geom_size[g, 0])
+
+
+def _is_position(m: mujoco.MjModel, a: int) -> bool:
+    """gain kp, bias -kp q (- kv qdot): MuJoCo's position actuator."""
+    return (m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_AFFINE
+            and m.actuator_biasprm[a, 1] == -m.actuator_gainprm[a, 0] != 0)
 
 
 def _count(m: mujoco.MjModel, kind: int) -> int:

@@ -44,7 +44,7 @@ class MujocoPlant:
         self.n_motor = len(self.b.motors.joints)
         self.control_dt = self.substeps / physics_hz
         self.seed = seed
-        self.commands = Commands(self.b.motors)
+        self.commands = Commands(self.b.motors, self.control_dt)
         self.health = Health(self.data)
         v = self.b.vision
         self.object_model = ObjectModel(v.sample_s, v.velocity_window_s, self.b.still_speed,

@@ -3,7 +3,8 @@
 A :class:`Presentation` is plain data in the robot frame: which object, its radius, where it
 starts and how it moves. A held object rides its holder (a mocap body, the experimenter's
 stick) at the drawn velocity until |y| reaches the holder's ``stop_y`` on the side it moves
-toward, then stays there; a free object is set down resting on its surface.
+toward, then stays there; a free object is set down resting on its surface, with its backstop
+(if it has one: a rail the experimenter put down) touching its far side.
 """
 
 from __future__ import annotations
@@ -76,7 +77,8 @@ def set_radius(m: mujoco.MjModel, ob: ObjectBinding, r: float) -> None:
 
 def place(m: mujoco.MjModel, d: mujoco.MjData, objects: Mapping[str, ObjectBinding],
           pres: Presentation | None, signs: np.ndarray) -> None:
-    """Park every object, then put the presented one at its start (after mj_resetData)."""
+    """Park every object, then put the presented one (and its stand and backstop) at its start.
+    Call after resetting to the home keyframe, which parks the stands and backstops."""
     for ob in objects.values():
         _put(m, d, ob, ob.park, np.zeros(3))
     if pres is None:
@@ -86,6 +88,10 @@ def place(m: mujoco.MjModel, d: mujoco.MjData, objects: Mapping[str, ObjectBindi
     p = signs * np.asarray(pres.position)
     v = signs * np.asarray(pres.velocity)
     _put(m, d, ob, p, v)
+    if ob.rest_mocap >= 0:
+        d.mocap_pos[ob.rest_mocap, :2] = p[:2]
+    if ob.backstop >= 0:
+        d.mocap_pos[ob.backstop] = (p[0] + pres.radius + ob.backstop_gap, p[1], p[2])
 
 
 def _put(m: mujoco.MjModel, d: mujoco.MjData, ob: ObjectBinding, p: np.ndarray,

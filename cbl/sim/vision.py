@@ -65,14 +65,25 @@ def _blob(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, c: Camera, obj: O
 
 
 _geomid = np.zeros(1, dtype=np.int32)
+RIM = 0.7  # the silhouette points tested for occlusion lie at this fraction of the radius
 
 
 def _hidden(m: mujoco.MjModel, d: mujoco.MjData, pos: np.ndarray, p: np.ndarray,
             obj: ObjectBinding) -> bool:
-    """True when the first surface on the line of sight to the centre is not the target's."""
-    v = p - pos
-    mujoco.mj_ray(m, d, pos, v / math.sqrt(v @ v), None, 1, -1, _geomid)
-    return int(_geomid[0]) != obj.geom
+    """True when something else is the first surface on every line of sight to the target:
+    to its centre and to four points of its silhouette (a partly covered ball still shows)."""
+    view = p - pos
+    view /= math.sqrt(view @ view)
+    a = np.cross(view, (0.0, 0.0, 1.0) if abs(view[2]) < 0.9 else (1.0, 0.0, 0.0))
+    a /= math.sqrt(a @ a)
+    b = np.cross(view, a)
+    r = RIM * float(m.geom_size[obj.geom, 0])
+    for q in (p, p + r * a, p - r * a, p + r * b, p - r * b):
+        v = q - pos
+        mujoco.mj_ray(m, d, pos, v / math.sqrt(v @ v), None, 1, -1, _geomid)
+        if int(_geomid[0]) == obj.geom:
+            return False
+    return True
 
 
 def percept(d: mujoco.MjData, vision: Vision, blobs: tuple[Blob | None, Blob | None]) -> Percept:

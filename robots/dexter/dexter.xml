@@ -15,18 +15,18 @@
       <geom contype="2" conaffinity="1" rgba="0.55 0.57 0.6 1" condim="3" solref="0.01 1"/>
       <joint armature="0.1" damping="1"/>
       <default class="link"><geom type="capsule"/></default>
-      <default class="palm"><geom rgba="0.3 0.3 0.32 1" condim="4" friction="1 0.01 0.001"/></default>
-      <default class="finger"><geom type="capsule" size="0.011" rgba="0.3 0.3 0.32 1" condim="4" friction="1 0.01 0.001"/></default>
-      <default class="j1"><joint range="-0.6 2.2"/></default>
-      <default class="j2"><joint range="-0.25 1.6"/></default>
-      <default class="j3"><joint range="-0.5 1.8"/></default>
-      <default class="j4"><joint range="-0.2 2.6" armature="0.05"/></default>
-      <default class="j5"><joint range="-1.8 1.8" armature="0.02" damping="0.3"/></default>
-      <default class="j6"><joint range="-1.4 1.4" armature="0.02" damping="0.3"/></default>
-      <default class="j7"><joint range="-2.5 2.5" armature="0.01" damping="0.2"/></default>
+      <default class="palm"><geom rgba="0.3 0.3 0.32 1" condim="4" friction="0.4 0.01 0.001"/></default>
+      <default class="finger"><geom type="capsule" size="0.011" rgba="0.3 0.3 0.32 1" condim="4" friction="0.4 0.01 0.001"/></default>
+      <default class="j1"><joint actuatorfrcrange="-60 60" range="-0.6 2.2"/></default>
+      <default class="j2"><joint actuatorfrcrange="-60 60" range="-0.25 1.6"/></default>
+      <default class="j3"><joint actuatorfrcrange="-30 30" range="-0.5 1.8"/></default>
+      <default class="j4"><joint actuatorfrcrange="-30 30" range="-0.2 2.6" armature="0.05"/></default>
+      <default class="j5"><joint actuatorfrcrange="-10 10" range="-1.8 1.8" armature="0.02" damping="0.3"/></default>
+      <default class="j6"><joint actuatorfrcrange="-10 10" range="-1.4 1.4" armature="0.02" damping="0.3"/></default>
+      <default class="j7"><joint actuatorfrcrange="-5 5" range="-2.5 2.5" armature="0.01" damping="0.2"/></default>
       <default class="spread"><joint range="-0.5 1.0" armature="0.002" damping="0.05"/></default>
-      <default class="flex"><joint range="-0.6 0.7" armature="0.002" damping="0.05"/></default>
-      <default class="head"><joint armature="0.02" damping="0.5"/></default>
+      <default class="flex"><joint range="-1.5 0.7" armature="0.002" damping="0.05"/></default>
+      <default class="head"><joint armature="0.02" damping="0.5" actuatorfrcrange="-10 10"/></default>
       <default class="finger_servo"><position kp="3" dampratio="1" forcerange="-1.5 1.5"/></default>
       <site type="sphere" size="0.005" group="3"/>
       <default class="cp"><site type="sphere" size="0.006" rgba="0 1 0 0.5"/></default>
@@ -94,7 +94,7 @@
                     <geom class="link" fromto="0 0 -0.01 0 0 -0.055" size="0.035" mass="0.2"/>
                     <body name="left_palm" gravcomp="1" pos="0 0 -0.06">
                       <geom class="palm" type="cylinder" size="0.05 0.01" pos="0 0 -0.01" mass="0.6"/>
-                      <site name="left_cp" class="cp" pos="0 0 -0.09803237500869448"/>
+                      <site name="left_cp" class="cp" pos="-0 0 -0.0980324"/>
                       <body name="left_f1_knuckle" gravcomp="1" pos="0.02 0.034641 -0.02">
                         <inertial pos="0 0 0" mass="0.03" diaginertia="2e-6 2e-6 2e-6"/>
                         <joint name="left_f1_spread" class="spread" axis="0 0 1"/>
@@ -168,7 +168,7 @@
                     <geom class="link" fromto="0 0 -0.01 0 0 -0.055" size="0.035" mass="0.2"/>
                     <body name="right_palm" gravcomp="1" pos="0 0 -0.06">
                       <geom class="palm" type="cylinder" size="0.05 0.01" pos="0 0 -0.01" mass="0.6"/>
-                      <site name="right_cp" class="cp" pos="0 0 -0.09803237500869448"/>
+                      <site name="right_cp" class="cp" pos="-0 0 -0.0980324"/>
                       <body name="right_f1_knuckle" gravcomp="1" pos="0.02 0.034641 -0.02">
                         <inertial pos="0 0 0" mass="0.03" diaginertia="2e-6 2e-6 2e-6"/>
                         <joint name="right_f1_spread" class="spread" axis="0 0 -1"/>
@@ -224,11 +224,17 @@
     </body>
     <body name="small_ball" pos="-3 -3 1" childclass="world" gravcomp="1">
       <freejoint name="small_ball"/>
-      <geom name="small_ball" type="sphere" size="0.035" mass="0.1" rgba="0.95 0.02 0.02 1" condim="4" friction="1 0.01 0.001"/>
+      <geom name="small_ball" type="sphere" size="0.035" mass="0.1" rgba="0.95 0.02 0.02 1" condim="4" friction="0.4 0.01 0.001"/>
       <site name="small_ball" type="sphere" size="0.001"/>
     </body>
-    <!-- the large ball: free on the table -->
-    <body name="large_ball" pos="-3 3 0.13" childclass="world">
+    <!-- the large ball: free on the table, in front of a backstop (a rail on its far side) -->
+    <body name="stand" mocap="true" pos="-3 4 0.6325">
+      <geom name="stand" class="world" type="cylinder" size="0.03 0.0325" rgba="0.5 0.5 0.55 1"/>
+    </body>
+    <body name="backstop" mocap="true" pos="-3 3.3 0.8">
+      <geom name="backstop" class="world" type="box" size="0.02 0.04 0.04" rgba="0.5 0.5 0.55 1"/>
+    </body>
+    <body name="large_ball" pos="-3 3 0.795" childclass="world">
       <freejoint name="large_ball"/>
       <geom name="large_ball" type="sphere" size="0.13" mass="2.0" rgba="0.95 0.35 0.02 1" condim="4" friction="1 0.01 0.001"/>
       <site name="large_ball" type="sphere" size="0.001"/>
@@ -236,9 +242,9 @@
   </worldbody>
 
   <keyframe>
-    <key name="home" qpos="-0.15 0.8 -0.39 0.04 0 1.99 0 0 0 0 -0.07 0 -0.07 -0.07 -0.39 0.04 0 1.99 0 0 0 0 -0.07 0 -0.07 -0.07 -3 -3 1 1 0 0 0 -3 3 0.13 1 0 0 0"
-         ctrl="-0.15 0.8 -0.39 0.04 0 1.99 0 0 0 0 0 -0.07 -0.07 -0.07 -0.39 0.04 0 1.99 0 0 0 0 0 -0.07 -0.07 -0.07"
-         mpos="-3 -3 1" mquat="1 0 0 0"/>
+    <key name="home" qpos="-0.4 0.8 -0.39 0.04 0 1.99 0 0 0 0 -0.3 0 -0.3 -0.07 -0.39 0.04 0 1.99 0 0 0 0 -0.3 0 -0.3 -0.07 -3 -3 1 1 0 0 0 -3 3 0.795 1 0 0 0"
+         ctrl="-0.4 0.8 -0.39 0.04 0 1.99 0 0 0 0 0 -0.3 -0.3 -0.07 -0.39 0.04 0 1.99 0 0 0 0 0 -0.3 -0.3 -0.07"
+         mpos="-3 -3 1 -3 4 0.6325 -3 3.3 0.8" mquat="1 0 0 0 1 0 0 0 1 0 0 0"/>
   </keyframe>
 
   <equality>
