@@ -30,8 +30,8 @@ class DexterModel:
     arm_low: tuple[float, ...] = (-1.5, -2.0, -2.0, -2.6, -2.0, -1.5, -2.5)
     arm_high: tuple[float, ...] = (1.5, 0.8, 2.0, 0.0, 2.0, 1.5, 2.5)
     arm_rest: tuple[float, ...] = (-0.3, -0.1, 0.0, -2.0, 0.0, -0.5, 0.0)  # cp (0.36, -0.36, 1.02)
-    arm_speed: float = 0.5  # largest joint speed (rad/s); an arm's command is scaled to it
-    midline_margin: float = 0.05  # each control point stays this far on its own side of y = 0
+    arm_speed: float = 0.4  # largest joint speed (rad/s); an arm's command is scaled to it
+    midline_margin: float = 0.06  # each control point stays this far on its own side of y = 0
 
     # hands: spread + three one-link fingers (cbl.kinematic.hand)
     finger_base: float = 0.05
