@@ -78,17 +78,38 @@ def force_jacobians(plant: "KinematicPlant") -> dict[tuple[str, str], Callable[[
     out: dict[tuple[str, str], Callable[[], np.ndarray]] = {}
     for sensor, rows in ROWS.items():
         for effector, cols in COLUMNS.items():
-            if any(side in rows for _, side in cols):
-                out[sensor, effector] = _selection(full, ROW_SPAN[sensor], COLS[effector])
+            blocks = []
+            for ri, hand in enumerate(rows):
+                co = 0
+                for kind, side in cols:
+                    if side == hand:
+                        blocks.append((kind, side, 3 * ri, co))
+                    co += WIDTH[kind]
+            if blocks:
+                out[sensor, effector] = _assembler(plant, full, ROW_SPAN[sensor], COLS[effector],
+                                                   blocks)
     return out
 
 
-def _selection(full: "_FullForceJacobian", rows: tuple[int, int], cols: tuple[int, int]
+def _assembler(plant: "KinematicPlant", full: "_FullForceJacobian", rows: tuple[int, int],
+               cols: tuple[int, int], blocks: list[tuple[str, str, int, int]]
                ) -> Callable[[], np.ndarray]:
+    """One (sensor, effector) Jacobian: its own hand and arm blocks, or, while the hands squeeze
+    the free ball, its rows and columns of the coupled six-force Jacobian."""
     J = np.zeros((rows[1] - rows[0], cols[1] - cols[0]))
+    diag = np.arange(3)
 
     def jacobian() -> np.ndarray:
-        J[:] = full.now()[rows[0]:rows[1], cols[0]:cols[1]]
+        ball = plant.ball
+        if ball is not None and ball.free and plant.grasp() is not None:
+            J[:] = full.now()[rows[0]:rows[1], cols[0]:cols[1]]
+            return J
+        for kind, side, ro, co in blocks:
+            c = plant.contact(side)
+            if kind == "hand":
+                J[ro + diag, co + 1 + diag] = c.dforce
+            else:
+                np.outer(c.dforce_dD, _distance_gradient(plant, side), out=J[ro:ro + 3, co:co + 7])
         return J
 
     return jacobian
