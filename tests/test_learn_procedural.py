@@ -101,9 +101,8 @@ def test_cycle_through_gets_cheaper():
 def test_json_tree_predicts_as_the_fitted_tree(trained):
     d = json.loads(json.dumps(trained.to_json(), allow_nan=False))
     a = d["actions"][REACH.text]
-    ok = np.array(a["data"]["success"])
-    X = np.array(a["data"]["x"], dtype=float)[ok]
-    y = np.array(a["data"]["binding"])[ok]
+    X = np.array(a["data"]["x"], dtype=float)
+    y = 2 * np.array(a["data"]["binding"]) + np.array(a["data"]["success"], dtype=int)
     clf = DecisionTreeClassifier(criterion="entropy", random_state=d["seed"]).fit(X, y)
     P = np.random.default_rng(0).uniform([0.2, -0.6, 0.7, -0.3, -0.3, -0.1, 0.0],
                                          [0.7, 0.6, 0.9, 0.3, 0.3, 0.1, 0.02], size=(2000, 7))
@@ -177,12 +176,14 @@ def test_a_failure_moves_a_binding_behind_the_untried_ones():
         ranked = p.scores(REACH.text, c)
         assert ranked[-1] == (b, pytest.approx(1 / 3))
         assert [s for _, s in ranked[:2]] == [0.5, 0.5]
-    assert p.pending == 0  # a failure alone needs no refit
+    assert p.pending == 1  # the failure waits for the next fit
+    p.fit()
+    assert p.models[REACH.text].tree is None  # no tree without a success to tell apart
     p.record(REACH.text, c, {"reach.sensor": "x_sat", "reach.effector": "arm_both"}, True)
-    assert p.pending == 1 and p.rank(REACH.text, c)[0]["reach.effector"] == "arm_both"
+    assert p.pending == 2 and p.rank(REACH.text, c)[0]["reach.effector"] == "arm_both"
 
 
-def test_fit_refits_only_with_new_successes(trained):
+def test_fit_refits_only_with_new_outcomes(trained):
     p = policy(5)
     train(p, REACH, reach_ok, 10, seed=6)
     tree = p.models[REACH.text].tree
@@ -191,7 +192,24 @@ def test_fit_refits_only_with_new_successes(trained):
     c = held_out(1, seed=3)[0]
     p.record(REACH.text, c, p.rank(REACH.text, c)[-1], False)
     p.fit()
-    assert p.models[REACH.text].tree is tree
+    assert p.models[REACH.text].tree is not tree and p.pending == 0
+
+
+def test_failures_alone_split_off_a_context():
+    """Only failures of the one-hand reaches on large balls: the tree still cuts them off, so
+    the untried two-handed reach ranks first there (and the one-handed stay first elsewhere)."""
+    p = policy(4)
+    small = {"position": [0.5, -0.3, 0.8], "velocity": [0, 0, 0], "volume": [1.5e-4]}
+    large = {"position": [0.5, 0.0, 0.8], "velocity": [0, 0, 0], "volume": [1.0e-2]}
+    left = {"reach.sensor": "x_sat", "reach.effector": "arm_left"}
+    right = {"reach.sensor": "x_sat", "reach.effector": "arm_right"}
+    for _ in range(5):
+        p.record(REACH.text, small, left, True)
+        p.record(REACH.text, large, left, False)
+        p.record(REACH.text, large, right, False)
+    p.fit()
+    assert p.rank(REACH.text, large)[0]["reach.effector"] == "arm_both"
+    assert p.rank(REACH.text, small)[0]["reach.effector"] == "arm_left"
 
 
 def test_reproducible_with_a_seed():
@@ -259,7 +277,7 @@ def forgeries():
         (lambda d: d["actions"][k]["data"]["success"].pop(), "success: must have"),
         (lambda d: d["actions"][k].update(fitted=10_000), "fitted"),
         (lambda d: d["actions"][k].update(tree=None), "a tree exists exactly when"),
-        (lambda d: d["actions"][k]["tree"].update(classes=[0, 1, 5]), "binding indices"),
+        (lambda d: d["actions"][k]["tree"].update(classes=[0, 1, 9]), "outcome) classes"),
         (lambda d: d["actions"][k]["tree"]["columns"].pop(), "columns"),
         (lambda d: d["actions"][k]["bindings"][0].__setitem__(1, "head"), "cannot take"),
         (lambda d: d["actions"][k]["bindings"].append(["x_sat", "arm_left"]), "appears twice"),

@@ -4,9 +4,11 @@ For each abstract controller action (keyed by a stable string, e.g. ``Controller
 over its compatible bindings omega (:mod:`cbl.learn.bindings`) and the context columns f
 (:mod:`cbl.learn.features`):
 
-- a decision tree (scikit-learn, ``criterion="entropy"`` as the paper's C4.5) is fitted to the
-  successful outcomes, context -> the binding that made the declared transition. Its cells are
-  the paper's Fig. 8 (``volume > 0.004: arm_both``);
+- a decision tree (scikit-learn, ``criterion="entropy"`` as the paper's C4.5) is fitted to
+  every outcome, context -> (binding, made the declared transition or not). Its cells are the
+  paper's Fig. 8 (``volume > 0.004: arm_both``). Failures shape the cells too: where only
+  failures of one hand were seen (a large ball), the tree splits them off from the contexts
+  where that hand succeeds, so the untried two-handed binding ranks first there;
 - within the cell of context f, every recorded outcome of omega (successes and failures) is
   counted, and Pr(success | omega, f) is Laplace's (s + 1) / (s + f + 2), 1/2 untried
   (:mod:`cbl.learn.success`).
@@ -17,7 +19,7 @@ paper's "cycle-through": the interpreter tries the next binding in rank order wh
 make the declared transition, and records every outcome.
 
 ``record`` counts an outcome at once (one walk down the tree); the tree itself refits only on
-``fit()`` (call it once per episode), and only when new successes arrived. sklearn is imported
+``fit()`` (call it once per episode), and only when new outcomes arrived. sklearn is imported
 only there: a policy loaded from JSON ranks and describes itself with :mod:`cbl.learn.tree_json`.
 """
 
@@ -55,7 +57,7 @@ class ActionModel:
     binding: list[int] = field(default_factory=list)
     success: list[bool] = field(default_factory=list)
     tree: dict[str, Any] | None = None  # JSON, as saved
-    fitted: int = 0  # how many successes (the first ones recorded) the tree was fitted on
+    fitted: int = 0  # how many outcomes (the first ones recorded) the tree was fitted on
     compiled: CompiledTree | None = field(default=None, init=False)
     counts: np.ndarray = field(default_factory=lambda: np.zeros(0), init=False)
 
@@ -81,7 +83,7 @@ class ActionModel:
 
     @property
     def pending(self) -> int:
-        return sum(self.success) - self.fitted
+        return len(self.success) - self.fitted
 
 
 class ProceduralPolicy:
@@ -149,23 +151,23 @@ class ProceduralPolicy:
 
     @property
     def pending(self) -> int:
-        """Successes no tree has been fitted on yet."""
+        """Outcomes no tree has been fitted on yet."""
         return sum(m.pending for m in self.models.values())
 
     def fit(self) -> None:
-        """Refit the tree of every action with new successes."""
+        """Refit the tree of every action with new outcomes (and at least one success)."""
         for m in self.models.values():
-            if m.pending:
-                m.set_tree(self._fit_tree(m), sum(m.success))
+            if m.pending and any(m.success):
+                m.set_tree(self._fit_tree(m), len(m.success))
 
     def _fit_tree(self, m: ActionModel) -> dict[str, Any]:
         from sklearn.tree import DecisionTreeClassifier  # only here: checking never pays for it
 
-        rows = [k for k, ok in enumerate(m.success) if ok]
         if self.seed is None:  # drawn once, so every refit (also after loading) repeats
             self.seed = int(self.rng.integers(2**31 - 1))
         clf = DecisionTreeClassifier(criterion="entropy", random_state=self.seed, **self.params)
-        clf.fit(np.array([m.x[k] for k in rows]), np.array([m.binding[k] for k in rows]))
+        y = 2 * np.array(m.binding) + np.array(m.success, dtype=int)  # (binding, outcome)
+        clf.fit(np.array(m.x), y)
         return export_tree(clf, self.encoder.columns)
 
     def describe(self, action_key: str) -> str:

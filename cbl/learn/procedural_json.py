@@ -10,7 +10,7 @@
                        "tree": TREE or null, "fitted": N}}}
 
 ``x`` rows hold ``null`` for an unknown (NaN) feature; ``TREE`` is :mod:`cbl.learn.tree_json`'s,
-fitted on the first ``fitted`` successes (its classes are binding indices). The per-cell outcome
+fitted on the first ``fitted`` outcomes (its classes are 2 * binding index + success). The per-cell outcome
 counts are not stored: loading recounts them from the data and the tree.
 """
 
@@ -109,16 +109,16 @@ def _model_from_json(a: Any, n_cols: int, where: str) -> ActionModel:
                for i, s in enumerate(jc.lst(jc.key(data, "success", w), f"{w}.success", m))]
     x = [np.array(jc.numbers(r, f"{w}.x[{i}]", n_cols, nullable=True))
          for i, r in enumerate(jc.lst(jc.key(data, "x", w), f"{w}.x", m))]
-    fitted = jc.integer(jc.key(a, "fitted", where), f"{where}.fitted", 0, sum(success))
+    fitted = jc.integer(jc.key(a, "fitted", where), f"{where}.fitted", 0, len(success))
     tree = jc.key(a, "tree", where)
     if (tree is None) != (fitted == 0):
-        raise jc.fail(f"{where}.tree", "a tree exists exactly when it was fitted on some success")
+        raise jc.fail(f"{where}.tree", "a tree exists exactly when it was fitted on some outcome")
     if tree is not None:
         ct = compile_tree(tree, f"{where}.tree")
         if len(ct.columns) != n_cols or not all(
-                isinstance(v, int) and not isinstance(v, bool) and 0 <= v < n for v in ct.classes):
+                isinstance(v, int) and not isinstance(v, bool) and 0 <= v < 2 * n for v in ct.classes):
             raise jc.fail(f"{where}.tree",
-                          "must classify the policy's columns into binding indices")
+                          "must classify the policy's columns into (binding, outcome) classes")
     return ActionModel(c, x, binding, success, tree, fitted)
 
 

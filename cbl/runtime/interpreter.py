@@ -48,6 +48,7 @@ class _Cycle:
     failed: set[Binding] = field(default_factory=set)
     pending: bool = False
     succeeded: bool = False
+    context: dict[str, object] | None = None  # the context the current binding is judged in
 
 
 class _Run:
@@ -394,21 +395,33 @@ class Interpreter:
             fresh = ranking
         cyc.current = fresh[0]
         cyc.pending = False
+        cyc.context = None
         return cyc.current
 
     def _judge(self, action: ControllerAction, binding: Binding, reason: str) -> None:
+        """After a step of ``action``: did its binding make its primitives converge?
+
+        The outcome is recorded with the context seen when the binding first had a reference
+        (the object as it was when the choice was put to the test, not where a wrong choice
+        may have pushed it). A binding that has had no reference at all is not judged: it is
+        let go, so the next choice is ranked again with what is perceived by then."""
         cyc = self._cycles.get(action.text)
         if cyc is None or cyc.current != binding or cyc.succeeded:
             return
         symbols = [self._predicates[controller_key(p.potential, s, e)].symbol
                    for p, (s, e) in zip(action.primitives, binding)]
+        if cyc.context is None:
+            if all(x in (UNDEFINED, UNKNOWN) for x in symbols) and reason != "budget":
+                cyc.current, cyc.pending = None, False
+                return
+            cyc.context = dict(self.plant.context())
         if all(x == CONVERGED for x in symbols):
             cyc.succeeded, cyc.pending = True, False
-            self.binder.record(action, self.plant.context(), binding, True)
+            self.binder.record(action, cyc.context, binding, True)
         elif reason in ("settled", "budget"):
             cyc.failed.add(binding)
             cyc.pending = False
-            self.binder.record(action, self.plant.context(), binding, False)
+            self.binder.record(action, cyc.context, binding, False)
         else:
             cyc.pending = True
 
