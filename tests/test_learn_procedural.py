@@ -277,7 +277,7 @@ def forgeries():
         (lambda d: d["actions"][k]["data"]["success"].pop(), "success: must have"),
         (lambda d: d["actions"][k].update(fitted=10_000), "fitted"),
         (lambda d: d["actions"][k].update(tree=None), "a tree exists exactly when"),
-        (lambda d: d["actions"][k]["tree"].update(classes=[0, 1, 9]), "outcome) classes"),
+        (lambda d: d["actions"][k]["tree"]["classes"].__setitem__(-1, 99), "outcome) classes"),
         (lambda d: d["actions"][k]["tree"]["columns"].pop(), "columns"),
         (lambda d: d["actions"][k]["bindings"][0].__setitem__(1, "head"), "cannot take"),
         (lambda d: d["actions"][k]["bindings"].append(["x_sat", "arm_left"]), "appears twice"),

@@ -104,13 +104,16 @@ class SampledReference(_SignalError):
         super().__init__(plant, sensor, effector)
         self.memory, self.rng = memory, rng
         self.low, self.high = (np.asarray(a, dtype=float) for a in plant.motor_limits(effector))
-        self.value = np.zeros(self.low.shape)
-        self.resample()
+        self.value: np.ndarray | None = None  # drawn at the first use, not at construction,
+        # so building a controller consumes no random draw (a resumed run repeats exactly)
 
     def resample(self) -> None:
         self.value = self.memory.sample(self.rng, self.low, self.high)
 
     def target(self) -> np.ndarray:
+        if self.value is None:
+            self.resample()
+        assert self.value is not None
         return self.value
 
 
