@@ -318,7 +318,8 @@ class Interpreter:
     def _predicate(self, key: str) -> Predicate:
         pred = self._predicates.get(key)
         if pred is None:
-            pred = self._predicates[key] = Predicate(key, self.params.predicate)
+            pred = self._predicates[key] = Predicate(key, self.params.predicate,
+                                                     self.params.undefined_after)
         return pred
 
     def _composite(self, action: ControllerAction, binding: Binding, prims: list[Primitive]) -> Composite:

@@ -17,6 +17,7 @@ class RunParams:
     ``episode_ticks``: a safety budget over a whole episode (0: none).
     ``law``, ``gain``, ``max_step``, ``damping``: passed to the composite controller.
     ``predicate``: keyword options of the convergence estimator.
+    ``undefined_after``: ticks a reference must be missing before a predicate turns ``-``.
     """
 
     action_ticks: int = 600
@@ -28,6 +29,7 @@ class RunParams:
     max_step: float | None = None
     damping: float | None = None
     predicate: Mapping[str, Any] = field(default_factory=dict)
+    undefined_after: int = 5
 
     def composite_options(self) -> dict[str, Any]:
         opts: dict[str, Any] = {"law": self.law, "gain": self.gain}

@@ -5,6 +5,10 @@ controller runs it is ``-`` with no reference, else ``0`` while moving and ``1``
 convergence estimator says |dphi/dt| <= eps. While it does not run it keeps its last value,
 turns ``-`` when its reference disappears and ``0`` when a reference appears where it had
 none; ``X`` until it is first evaluated.
+
+A reference must be missing for ``undefined_after`` consecutive ticks before a defined
+predicate turns ``-``: a fingertip that chatters on and off the object for a tick or two is
+still touching it (the estimator keeps running on the last value meanwhile).
 """
 
 from __future__ import annotations
@@ -17,12 +21,14 @@ UNKNOWN, UNDEFINED, MOVING, CONVERGED = "X", "-", "0", "1"
 
 
 class Predicate:
-    __slots__ = ("key", "symbol", "estimator")
+    __slots__ = ("key", "symbol", "estimator", "undefined_after", "_missing")
 
-    def __init__(self, key: str, options: Mapping[str, Any]):
+    def __init__(self, key: str, options: Mapping[str, Any], undefined_after: int = 1):
         self.key = key
         self.symbol = UNKNOWN
         self.estimator = ConvergenceEstimator(**options)
+        self.undefined_after = max(1, int(undefined_after))
+        self._missing = 0
 
     def activate(self) -> None:
         """Its controller starts running. A converged controller keeps its estimate, so
@@ -32,10 +38,14 @@ class Predicate:
 
     def running(self, phi: float, defined: bool, dt: float) -> None:
         if not defined:
+            self._missing += 1
+            if self.symbol in (MOVING, CONVERGED) and self._missing < self.undefined_after:
+                return
             if self.symbol != UNDEFINED:
                 self.estimator.reset()
             self.symbol = UNDEFINED
             return
+        self._missing = 0
         self.estimator.update(phi, dt)
         self.symbol = CONVERGED if self.estimator.converged else MOVING
 
@@ -43,7 +53,12 @@ class Predicate:
         if self.symbol == UNKNOWN:
             return
         if not defined:
+            self._missing += 1
+            if self.symbol != UNDEFINED and self._missing < self.undefined_after:
+                return
             self.symbol = UNDEFINED
-        elif self.symbol == UNDEFINED:
+            return
+        self._missing = 0
+        if self.symbol == UNDEFINED:
             self.estimator.reset()
             self.symbol = MOVING
