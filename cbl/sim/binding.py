@@ -270,9 +270,8 @@ class _Binder:
             if not all(p in touch for p in parts):
                 raise t.fail(f"sensors.{s}.mujoco.of", "only touch sensors can be stacked")
             ps = [touch[p] for p in parts]
-            touch[s] = TouchBinding(s, np.concatenate([p.adr for p in ps]),
-                                    np.concatenate([p.motor for p in ps]),
-                                    np.concatenate([p.gain for p in ps]))
+            touch[s] = TouchBinding(s, *(np.concatenate([getattr(p, f) for p in ps])
+                                         for f in ("adr", "motor", "gain")))
             sources[s] = "touch"
         return sources, touch, image, joints
 

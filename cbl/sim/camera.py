@@ -3,21 +3,31 @@
 A MuJoCo camera looks along its -z with y up; with K = [[f, 0, W/2], [0, f, H/2], [0, 0, 1]]
 a point at (x, y, z) in the camera frame lands on pixel u = W/2 + f x / s, v = H/2 - f y / s
 with depth s = -z (top-left origin, v down). This equals the ``camprojection`` sensor.
+
+Points and poses are plain float tuples here (a camera pose is its position and its rotation
+matrix, row-major, 9 floats): a percept is a few dozen flops, where numpy's per-call cost
+would dominate the control tick.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Sequence
 
 import numpy as np
 
-
-def to_camera(pos: np.ndarray, mat: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """World point ``p`` in the frame of a camera at ``pos`` with rotation ``mat`` (3x3)."""
-    return mat.T @ (p - pos)
+Vec = Sequence[float]
 
 
-def pixel(f: float, width: int, height: int, pc: np.ndarray) -> tuple[float, float, float]:
+def to_camera(pos: Vec, mat: Vec, p: Vec) -> tuple[float, float, float]:
+    """World point ``p`` in the frame of a camera at ``pos`` with rotation ``mat``: R^T (p - c)."""
+    dx, dy, dz = p[0] - pos[0], p[1] - pos[1], p[2] - pos[2]
+    return (mat[0] * dx + mat[3] * dy + mat[6] * dz,
+            mat[1] * dx + mat[4] * dy + mat[7] * dz,
+            mat[2] * dx + mat[5] * dy + mat[8] * dz)
+
+
+def pixel(f: float, width: int, height: int, pc: Vec) -> tuple[float, float, float]:
     """(u, v, depth) of camera-frame point ``pc``; depth <= 0 means behind the camera."""
     s = -pc[2]
     if s <= 1e-9:
@@ -29,33 +39,38 @@ def inside(width: int, height: int, u: float, v: float) -> bool:
     return 0.0 <= u < width and 0.0 <= v < height
 
 
-def ray(f: float, width: int, height: int, pos: np.ndarray, mat: np.ndarray,
-        u: float, v: float) -> np.ndarray:
+def ray(f: float, width: int, height: int, mat: Vec, u: float, v: float
+        ) -> tuple[float, float, float]:
     """World direction (unit) of the ray from the camera centre through pixel (u, v)."""
-    dc = np.array([(u - 0.5 * width) / f, -(v - 0.5 * height) / f, -1.0])
-    dw = mat @ dc
-    return dw / math.sqrt(dw @ dw)
+    a, b = (u - 0.5 * width) / f, -(v - 0.5 * height) / f
+    x = mat[0] * a + mat[1] * b - mat[2]
+    y = mat[3] * a + mat[4] * b - mat[5]
+    z = mat[6] * a + mat[7] * b - mat[8]
+    n = math.sqrt(x * x + y * y + z * z)
+    return x / n, y / n, z / n
 
 
-def triangulate(o1: np.ndarray, d1: np.ndarray, o2: np.ndarray, d2: np.ndarray) -> np.ndarray | None:
-    """Midpoint of the shortest segment between rays o + t d (unit d); None when parallel."""
-    w = o1 - o2
-    b = d1 @ d2
+def triangulate(o1: Vec, d1: Vec, o2: Vec, d2: Vec) -> tuple[float, float, float] | None:
+    """Midpoint of the shortest segment between rays o + t d (unit d); None when parallel
+    or when the rays meet behind a camera."""
+    w = (o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2])
+    b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
     den = 1.0 - b * b
     if den < 1e-12:
         return None
-    e1, e2 = d1 @ w, d2 @ w
+    e1 = d1[0] * w[0] + d1[1] * w[1] + d1[2] * w[2]
+    e2 = d2[0] * w[0] + d2[1] * w[1] + d2[2] * w[2]
     t1 = (b * e2 - e1) / den
     t2 = (e2 - b * e1) / den
     if t1 <= 0.0 or t2 <= 0.0:
         return None
-    return 0.5 * (o1 + t1 * d1 + o2 + t2 * d2)
+    return tuple(0.5 * (o1[i] + t1 * d1[i] + o2[i] + t2 * d2[i]) for i in range(3))  # type: ignore
 
 
-def apparent_radius(f: float, pc: np.ndarray, r: float) -> float:
+def apparent_radius(f: float, pc: Vec, r: float) -> float:
     """Image radius (px) of a sphere of radius ``r`` centred at camera-frame ``pc``: the
     half-angle of its silhouette cone, asin(r / D), through the focal length."""
-    d2 = float(pc @ pc)
+    d2 = pc[0] * pc[0] + pc[1] * pc[1] + pc[2] * pc[2]
     return f * r / math.sqrt(max(d2 - r * r, 1e-12))
 
 
@@ -66,14 +81,13 @@ def radius_from_image(f: float, r_px: float, distance: float) -> float:
 
 def image_jacobian(f: float, pos: np.ndarray, mat: np.ndarray, p: np.ndarray,
                    jacp: np.ndarray, jacr: np.ndarray) -> np.ndarray:
-    """d(u, v)/d joints for a world-fixed point ``p`` seen by a moving camera.
+    """d(u, v)/d joints (2 x k) for a world-fixed point ``p`` seen by a moving camera.
 
-    ``jacp``/``jacr`` (3 x k): the camera centre's linear and angular velocity per joint.
-    The camera-frame point moves as R^T ([p - c]x w - c_dot); the pinhole maps that through
-    du = f (dx / s + x ds / s^2)... with s = -z.
+    ``mat`` (3x3) is the camera's rotation; ``jacp``/``jacr`` (3 x k) its centre's linear and
+    angular velocity per joint. The camera-frame point moves as R^T ([p - c]x w - c_dot), and
+    the pinhole maps that through du = f (dx / s + x dz / s^2), dv = -f (dy / s + y dz / s^2).
     """
-    pc = mat.T @ (p - pos)
-    x, y, z = pc
+    x, y, z = mat.T @ (p - pos)
     s = -z
     r = p - pos
     skew = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])

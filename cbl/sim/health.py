@@ -20,7 +20,8 @@ _WATCHED = (
 
 class Health:
     def __init__(self, d: mujoco.MjData):
-        self._stats = [(d.warning[int(w)], why) for w, why in _WATCHED]
+        self._numbers = d.warning.number  # a live view of MuJoCo's warning counters
+        self._watched = [(int(w), why) for w, why in _WATCHED]
         self.reason: str | None = None
 
     def reset(self) -> None:
@@ -30,10 +31,11 @@ class Health:
         """Record and return the first problem found now, keeping the first one of an episode."""
         if self.reason is not None:
             return self.reason
-        for stat, why in self._stats:
-            if stat.number:
-                self.reason = f"{why} at t={d.time:.3f} s"
-                return self.reason
+        if self._numbers.any():
+            for w, why in self._watched:
+                if self._numbers[w]:
+                    self.reason = f"{why} at t={d.time:.3f} s"
+                    return self.reason
         if not math.isfinite(float(np.sum(d.qacc))):
             self.reason = f"the simulation diverged (non-finite state) at t={d.time:.3f} s"
         return self.reason

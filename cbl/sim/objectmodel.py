@@ -2,15 +2,13 @@
 
 Percepts (triangulated positions and radii, robot frame) go into a small ring buffer at a
 fixed period; the context features are the latest percept's position and volume, the
-least-squares velocity over a short window, and the discrete features derived from those.
-Nothing here reads the simulator: only percepts come in.
+least-squares velocity over a short window, and the discrete features derived from those;
+a feature not perceived yet is None. Nothing here reads the simulator: only percepts come in.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Mapping
-
 import numpy as np
 
 HISTORY = 64
@@ -64,22 +62,19 @@ class ObjectModel:
         tc = t - t.mean()
         return (tc @ (x - x.mean(axis=0))) / (tc @ tc)
 
-    def features(self) -> dict[str, np.ndarray | str]:
-        """position, velocity, volume; locale, scale, motion where they are known."""
+    def features(self) -> dict[str, np.ndarray | str | None]:
+        """position, velocity, volume, locale, scale, motion; None where not yet perceived."""
         v = self.velocity()
         vol = 4.0 / 3.0 * math.pi * self.radius ** 3
-        out: dict[str, np.ndarray | str] = {
-            "position": self.position.copy(), "velocity": v, "volume": np.array([vol])}
-        out.update(self.discrete(self.position, v, vol))
-        return out
-
-    def discrete(self, x: np.ndarray, v: np.ndarray, vol: float) -> Mapping[str, str]:
-        out = {}
-        if not math.isnan(x[1]):
-            out["locale"] = "left" if x[1] < 0.0 else "right"
-        if not math.isnan(vol):
-            out["scale"] = "large" if vol > self.large_volume else "small"
-        if not math.isnan(v[1]):
-            out["motion"] = ("still" if abs(v[1]) < self.still_speed
-                             else "left" if v[1] < 0.0 else "right")
-        return out
+        x = self.position
+        seen = not math.isnan(x[1])
+        moving = not math.isnan(v[1])
+        return {
+            "position": x.copy() if seen else None,
+            "velocity": v if moving else None,
+            "volume": np.array([vol]) if seen else None,
+            "locale": ("left" if x[1] < 0.0 else "right") if seen else None,
+            "scale": ("large" if vol > self.large_volume else "small") if seen else None,
+            "motion": (("still" if abs(v[1]) < self.still_speed else "left" if v[1] < 0.0
+                        else "right") if moving else None),
+        }

@@ -148,7 +148,7 @@ class MujocoPlant:
         if self.health.check(d) is None and self.object_model.due(d.time):
             self._remember(self.percept())
 
-    def context(self) -> Mapping[str, np.ndarray | str]:
+    def context(self) -> Mapping[str, np.ndarray | str | None]:
         p = self.percept()
         if p.x is not None:
             self._remember(p)
@@ -170,6 +170,7 @@ class MujocoPlant:
         self.health.reset()
         self.object_model.reset()
         self._noise = np.random.default_rng([self.seed, seed])
+        self._preroll()
         self._tick += 1
         self._remember(self.percept())
 
@@ -193,6 +194,27 @@ class MujocoPlant:
         self._percept_tick = self._tick
         return self._percept
 
+    def _preroll(self) -> None:
+        """The robot has watched the scene for a velocity window when the episode begins: the
+        object model gets the percepts of the object's last positions (a held ball rode its
+        holder at the scene's velocity), so a moving ball's motion is known from the start."""
+        pres = self.presentation
+        if pres is None:
+            return
+        m, d, ob = self.model, self.data, self.b.objects[pres.object]
+        start = d.qpos[ob.qadr:ob.qadr + 3].copy()
+        v = self.b.signs * np.asarray(pres.velocity) if pres.stop_time > 0.0 else np.zeros(3)
+        dt = self.b.vision.sample_s
+        for k in range(int(round(self.b.vision.velocity_window_s / dt)), 0, -1):
+            d.qpos[ob.qadr:ob.qadr + 3] = start - v * (k * dt)
+            mujoco.mj_kinematics(m, d)
+            self._tick += 1
+            p = self.percept()
+            if p.x is not None:
+                self.object_model.record(-k * dt, self.b.signs * p.x, p.radius)
+        d.qpos[ob.qadr:ob.qadr + 3] = start
+        mujoco.mj_forward(m, d)
+
     def _remember(self, p: Percept) -> None:
         x = None if p.x is None else self.b.signs * p.x
         self.object_model.record(self.time, x, p.radius)
@@ -209,8 +231,8 @@ class MujocoPlant:
             return None
         m, d = self.model, self.data
         pos, mat = d.cam_xpos[c.id], d.cam_xmat[c.id].reshape(3, 3)
-        target = p.x if p.x is not None else pos + self.b.vision.nominal_depth * cam.ray(
-            c.f, c.width, c.height, pos, mat, blob.u, blob.v)
+        target = p.x if p.x is not None else pos + self.b.vision.nominal_depth * np.array(
+            cam.ray(c.f, c.width, c.height, d.cam_xmat[c.id], blob.u, blob.v))
         mujoco.mj_jac(m, d, self._jacp, self._jacr, pos, c.body)
         dofs = self.b.motors.dofadr[eb.motors]
         return cam.image_jacobian(c.f, pos, mat, target, self._jacp[:, dofs], self._jacr[:, dofs])

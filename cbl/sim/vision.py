@@ -44,14 +44,16 @@ def geometric_blobs(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, obj: Ob
                     rng: np.random.Generator | None) -> tuple[Blob | None, Blob | None]:
     """Each camera's blob of ``obj`` by projecting its centre and silhouette."""
     p = d.xpos[obj.body]
+    pl = p.tolist()
     r = float(m.geom_size[obj.geom, 0])
-    return tuple(_blob(m, d, vision, c, obj, p, r, rng) for c in vision.cameras)  # type: ignore
+    return tuple(_blob(m, d, vision, c, obj, p, pl, r, rng) for c in vision.cameras)  # type: ignore
 
 
 def _blob(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, c: Camera, obj: ObjectBinding,
-          p: np.ndarray, r: float, rng: np.random.Generator | None) -> Blob | None:
-    pos, mat = d.cam_xpos[c.id], d.cam_xmat[c.id].reshape(3, 3)
-    pc = cam.to_camera(pos, mat, p)
+          p: np.ndarray, pl: list[float], r: float, rng: np.random.Generator | None
+          ) -> Blob | None:
+    pos = d.cam_xpos[c.id]
+    pc = cam.to_camera(pos.tolist(), d.cam_xmat[c.id].tolist(), pl)
     u, v, s = cam.pixel(c.f, c.width, c.height, pc)
     if s <= r:
         return None
@@ -72,18 +74,26 @@ def _hidden(m: mujoco.MjModel, d: mujoco.MjData, pos: np.ndarray, p: np.ndarray,
             obj: ObjectBinding) -> bool:
     """True when something else is the first surface on every line of sight to the target:
     to its centre and to four points of its silhouette (a partly covered ball still shows)."""
-    view = p - pos
-    view /= math.sqrt(view @ view)
-    a = np.cross(view, (0.0, 0.0, 1.0) if abs(view[2]) < 0.9 else (1.0, 0.0, 0.0))
-    a /= math.sqrt(a @ a)
-    b = np.cross(view, a)
+    if _first(m, d, pos, p) == obj.geom:
+        return False
+    vx, vy, vz = (float(c) for c in p - pos)
+    # two unit vectors across the line of sight (the silhouette's plane)
+    ax, ay, az = (-vy, vx, 0.0) if abs(vz) < 0.9 * math.sqrt(vx * vx + vy * vy + vz * vz) \
+        else (0.0, -vz, vy)
+    n = math.sqrt(ax * ax + ay * ay + az * az)
+    ax, ay, az = ax / n, ay / n, az / n
+    bx, by, bz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
+    n = math.sqrt(bx * bx + by * by + bz * bz)
     r = RIM * float(m.geom_size[obj.geom, 0])
-    for q in (p, p + r * a, p - r * a, p + r * b, p - r * b):
-        v = q - pos
-        mujoco.mj_ray(m, d, pos, v / math.sqrt(v @ v), None, 1, -1, _geomid)
-        if int(_geomid[0]) == obj.geom:
-            return False
-    return True
+    a, b = np.array((ax, ay, az)) * r, np.array((bx, by, bz)) * (r / n)
+    return all(_first(m, d, pos, q) != obj.geom for q in (p + a, p - a, p + b, p - b))
+
+
+def _first(m: mujoco.MjModel, d: mujoco.MjData, pos: np.ndarray, q: np.ndarray) -> int:
+    """The geom a ray from ``pos`` toward ``q`` meets first (-1: none)."""
+    v = q - pos
+    mujoco.mj_ray(m, d, pos, v / math.sqrt(v @ v), None, 1, -1, _geomid)
+    return int(_geomid[0])
 
 
 def percept(d: mujoco.MjData, vision: Vision, blobs: tuple[Blob | None, Blob | None]) -> Percept:
@@ -91,15 +101,15 @@ def percept(d: mujoco.MjData, vision: Vision, blobs: tuple[Blob | None, Blob | N
     bl, br = blobs
     if bl is None or br is None:
         return Percept(bl, br, None, math.nan)
-    rays = []
+    centres, rays = [], []
     for c, b in zip(vision.cameras, blobs):
-        pos, mat = d.cam_xpos[c.id], d.cam_xmat[c.id].reshape(3, 3)
-        rays.append((pos, cam.ray(c.f, c.width, c.height, pos, mat, b.u, b.v)))  # type: ignore
-    x = cam.triangulate(rays[0][0], rays[0][1], rays[1][0], rays[1][1])
+        centres.append(d.cam_xpos[c.id].tolist())
+        rays.append(cam.ray(c.f, c.width, c.height, d.cam_xmat[c.id].tolist(), b.u, b.v))  # type: ignore
+    x = cam.triangulate(centres[0], rays[0], centres[1], rays[1])
     if x is None:
         return Percept(bl, br, None, math.nan)
     radius = 0.0
-    for c, b, (pos, _) in zip(vision.cameras, blobs, rays):
-        dist = float(np.linalg.norm(x - pos))
+    for c, b, o in zip(vision.cameras, blobs, centres):
+        dist = math.dist(x, o)
         radius += 0.5 * cam.radius_from_image(c.f, b.r_px, dist)  # type: ignore
-    return Percept(bl, br, x, radius)
+    return Percept(bl, br, np.array(x), radius)
