@@ -20,5 +20,5 @@ program reach_touch {
     goal (_, _, 1)
     limit 30  # a run that has not touched after 30 actions ends
     learn qlearning(alpha = 0.1, gamma = 0.8, epsilon = 0.2)
-    procedural tree(features = [position, velocity, volume])
+    procedural tree(features = [position, velocity, volume], min_samples_leaf = 4)
 }
