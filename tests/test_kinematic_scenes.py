@@ -40,11 +40,28 @@ def test_left_reach_and_touch_gets_each_fingertip_to_two_newtons(plant):
     assert np.linalg.norm(plant.arm("left").cp - plant.ball.position) < 0.01
 
 
+def look_at_the_ball(plant) -> None:
+    """The head starts turned right (as Dexter's MJCF keyframe): sweep it left until the ball
+    is in view, then centre it (what SACCADETRACK does, scripted)."""
+    head = plant.motor_indices("head")
+    for pan in np.linspace(0.6, -1.0, 17):
+        if plant.signal("x_sat") is not None:
+            break
+        for _ in range(30):
+            plant.apply(head, np.array([pan, 0.9]) - plant.signal("theta_head"))
+            plant.step()
+    for _ in range(100):
+        track_step(plant)
+        plant.step()
+    assert plant.signal("x_sat") is not None
+
+
 @pytest.mark.parametrize("scene", sorted(CORRECT))
 def test_only_the_right_hand_choice_touches(plant, scene):
     for seed in SEEDS:
         for arm in ARMS:
             plant.reset(scene, seed)
+            look_at_the_ball(plant)
             out = reach_touch(plant, arm, seconds=5.0)
             assert out.touched == (arm == CORRECT[scene]), (scene, seed, arm, out)
 

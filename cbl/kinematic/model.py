@@ -61,7 +61,7 @@ class DexterModel:
     pan_high: float = 1.2
     tilt_low: float = 0.0
     tilt_high: float = 1.4
-    head_rest: tuple[float, float] = (0.16, 0.71)  # looking a little right: small_hidden out of view
+    head_rest: tuple[float, float] = (0.6, 0.9)  # turned right, as the MJCF keyframe: small_hidden out of view
     head_speed: float = 2.0  # rad/s
 
     # objects: a ball up to this radius is held on a stick (moves at the scene's velocity,
