@@ -6,6 +6,7 @@ import argparse
 import os
 import subprocess
 from pathlib import Path
+from urllib.parse import quote
 
 from cbl.errors import CblUsageError
 
@@ -15,8 +16,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--web", action="store_true",
                    help="serve the web viewer (http://127.0.0.1:PORT) instead of a native window")
     p.add_argument("--port", type=int, default=9090, help="the web viewer's port (default 9090)")
+    p.add_argument("--grpc-port", type=int, default=9876,
+                   help="the port the web viewer's data stream is served on (default 9876)")
     p.add_argument("--bind", default="127.0.0.1",
                    help="address the web viewer listens on (default 127.0.0.1, this machine only)")
+
+
+def web_url(port: int, grpc_port: int, host: str = "127.0.0.1") -> str:
+    """The address that opens the recording; the bare ``http://HOST:PORT`` shows Rerun's
+    welcome page instead."""
+    if host in ("0.0.0.0", "::"):  # listening everywhere: this machine is one of them
+        host = "127.0.0.1"
+    elif ":" in host:
+        host = f"[{host}]"
+    stream = quote(f"rerun+http://{host}:{grpc_port}/proxy", safe="")
+    return f"http://{host}:{port}/?url={stream}"
 
 
 def viewer_binary() -> Path:
@@ -41,7 +55,8 @@ def command(args: argparse.Namespace) -> list[str]:
         raise CblUsageError(f"{f} is not a .rrd recording")
     cmd = [str(viewer_binary()), str(f)]
     if args.web:
-        cmd += ["--web-viewer", "--web-viewer-port", str(args.port), "--bind", args.bind]
+        cmd += ["--web-viewer", "--web-viewer-port", str(args.port), "--port", str(args.grpc_port),
+                "--bind", args.bind]
     return cmd
 
 
@@ -49,9 +64,10 @@ def run(args: argparse.Namespace) -> int:
     cmd = command(args)
     if not args.web and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise CblUsageError("no display for the native viewer here; use `cbl view --web "
-                            f"{args.recording}` and open http://127.0.0.1:{args.port}")
+                            f"{args.recording}` and open the address it prints")
     if args.web:
-        print(f"serving {args.recording} at http://{args.bind}:{args.port} (Ctrl-C stops)")
+        print(f"serving {args.recording} at {web_url(args.port, args.grpc_port, args.bind)} "
+              "(Ctrl-C stops)")
     try:
         return subprocess.call(cmd)
     except KeyboardInterrupt:

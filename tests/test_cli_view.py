@@ -1,0 +1,59 @@
+"""`cbl view`: the viewer command line it builds and the address it tells the user to open
+(served for real by scripts/webview_screenshot.py, which is outside the test suite)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from urllib.parse import parse_qs, urlsplit
+
+import pytest
+
+from cbl.commands import view
+from cbl.errors import CblUsageError
+
+
+def _args(*argv: str) -> argparse.Namespace:
+    p = argparse.ArgumentParser()
+    view.add_arguments(p)
+    return p.parse_args(list(argv))
+
+
+@pytest.fixture
+def rrd(tmp_path: Path) -> Path:
+    f = tmp_path / "demo.rrd"
+    f.write_bytes(b"")  # command() only checks the name; the viewer reads the file
+    return f
+
+
+def test_web_command_sets_both_ports_and_binds_locally(rrd: Path):
+    cmd = view.command(_args(str(rrd), "--web", "--port", "9191", "--grpc-port", "9877"))
+    assert Path(cmd[0]).name == "rerun" and cmd[1] == str(rrd)
+    opts = dict(zip(cmd, cmd[1:]))  # each option with the word after it
+    assert opts["--web-viewer-port"] == "9191" and opts["--port"] == "9877"
+    assert opts["--bind"] == "127.0.0.1"
+
+
+def test_native_command_has_no_web_options(rrd: Path):
+    assert view.command(_args(str(rrd))) == [str(view.viewer_binary()), str(rrd)]
+
+
+def test_web_url_names_the_data_stream():
+    url = view.web_url(9191, 9877)
+    parts = urlsplit(url)
+    assert parts.netloc == "127.0.0.1:9191"
+    assert parse_qs(parts.query)["url"] == ["rerun+http://127.0.0.1:9877/proxy"]
+
+
+def test_web_url_for_wildcard_and_ipv6_binds():
+    assert urlsplit(view.web_url(1, 2, "0.0.0.0")).netloc == "127.0.0.1:1"
+    assert urlsplit(view.web_url(1, 2, "::1")).netloc == "[::1]:1"
+    assert parse_qs(urlsplit(view.web_url(1, 2, "::1")).query)["url"] == ["rerun+http://[::1]:2/proxy"]
+
+
+@pytest.mark.parametrize("name, words", [("missing.rrd", "no recording"), ("demo.txt", "not a .rrd")])
+def test_bad_recording_is_a_usage_error(tmp_path: Path, name: str, words: str):
+    if name.endswith(".txt"):
+        (tmp_path / name).write_text("x")
+    with pytest.raises(CblUsageError, match=words):
+        view.command(_args(str(tmp_path / name), "--web"))
