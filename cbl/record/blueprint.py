@@ -78,5 +78,7 @@ def make_blueprint(keys: Iterable[str], programs: Sequence[str] = (), cameras: S
         rrb.Horizontal(left, right, column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(timeline=P.SIM_TIME, play_state="following"),  # opens at the latest data
+        # collapsed: the play controls and time stay, the streams tree would take a quarter of
+        # the window
+        rrb.TimePanel(state="collapsed", timeline=P.SIM_TIME, play_state="following"),  # latest data
     )
