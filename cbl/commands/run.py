@@ -114,7 +114,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"policy: {args.save_policy}")
     print(f"progress: {progress}")
     if recorder is not None:
-        print(f"recording: {recorder.describe()}")
+        where = recorder.target if recorder.kind != "file" else str(Path(recorder.target).resolve())
+        print(f"recording: {where}" + (f"  (open it with: cbl view {recorder.target})"
+                                        if recorder.kind == "file" else ""))
     return 0
 
 
