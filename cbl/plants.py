@@ -8,10 +8,12 @@ never data: a robot description cannot name Python to run.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
-from cbl.errors import CblUsageError
+from cbl.errors import CblResourceError, CblUsageError
 from cbl.robot import Robot
+from cbl.runtime.params import RunParams
 from cbl.runtime.plant import Plant
 
 PLANTS = ("mujoco", "kinematic", "planar")
@@ -32,3 +34,19 @@ def make_plant(kind: str, robot: Robot, **options: Any) -> Plant:
 
         return PlanarPlant(robot, **options)
     raise CblUsageError(f"unknown plant '{kind}'; known: {', '.join(PLANTS)}")
+
+
+def run_params(kind: str, robot: Robot, **overrides: Any) -> RunParams:
+    """The run parameters for ``robot`` on plant ``kind``: the description's
+    ``[KIND.control]`` table (e.g. ``[mujoco.control] gain = 0.2``), then ``overrides``."""
+    table = robot.plant.get(kind, {})
+    control = table.get("control", {}) if isinstance(table, dict) else {}
+    names = {f.name for f in dataclasses.fields(RunParams)}
+    for k in control:
+        if k not in names:
+            raise CblResourceError(f"{robot.path / 'robot.toml'}: key '{kind}.control.{k}': "
+                                   f"not a run parameter ({', '.join(sorted(names))})")
+    try:
+        return RunParams(**{**control, **overrides})
+    except TypeError as e:
+        raise CblResourceError(f"{robot.path / 'robot.toml'}: [{kind}.control]: {e}") from None

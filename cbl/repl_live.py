@@ -21,7 +21,6 @@ from cbl.errors import CblUsageError
 from cbl.lang.checked import CheckedProgram, ControllerAction, ProgramDef
 from cbl.repl_printer import RunPrinter
 from cbl.robot import Robot
-from cbl.runtime.params import RunParams
 from cbl.runtime.results import ProgramResult
 
 RECORD_EVERY = 2  # ticks per recorded row, as `cbl run`
@@ -116,7 +115,10 @@ class Live:
         recorder = self._recorder(checked, program)
         if recorder is not None:
             observers.append(recorder)
-        params = RunParams(action_ticks=self.action_ticks) if action else RunParams()
+        from cbl.plants import run_params
+
+        params = (run_params(self.plant_kind, checked.robot, action_ticks=self.action_ticks)
+                  if action else run_params(self.plant_kind, checked.robot))
         learner = self._learner(checked, program)
         interp = interpreter_for(checked, plant, learner, params=params, observers=tuple(observers))
         with _stop_on_interrupt(interp):

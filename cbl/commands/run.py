@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     plan, name = _plan(checked, args)
     from cbl.learn.store import load_policy, save_policy
     from cbl.learn.trial import interpreter_for, learner_from_policy, new_learner, run_trial
-    from cbl.plants import make_plant
+    from cbl.plants import make_plant, run_params
 
     import numpy as np
 
@@ -74,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
     if args.control_hz and args.plant == "mujoco":
         options["control_hz"] = args.control_hz
     plant = make_plant(args.plant, checked.robot, **options)
+    params = run_params(args.plant, checked.robot)
     observers = []
     recorder = _recorder(args, checked, plan.program, plant, name, learner)
     if recorder is not None:
@@ -94,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         with bar:
-            doc = run_trial(checked, plan, plant, checkpoint=progress, resume=args.resume,
+            doc = run_trial(checked, plan, plant, checkpoint=progress, resume=args.resume, params=params,
                             observers=tuple(observers), on_episode=on_episode, learner=learner,
                             explore=not args.greedy, learning=not args.greedy, greedy_runs=False)
     finally:

@@ -27,7 +27,7 @@ class TrialJob:
     resume: bool
     episodes: int | None = None
     explore_after: int | None = None
-    params: RunParams = RunParams()
+    params: RunParams | None = None  # None: the robot description's for this plant
     plant_options: tuple[tuple[str, Any], ...] = ()
 
 
@@ -40,7 +40,7 @@ def run_job(job: TrialJob) -> dict[str, Any]:
     from cbl.lang.load import load_program
     from cbl.learn.store import source_hash
     from cbl.learn.trial import plan_of, run_trial
-    from cbl.plants import make_plant
+    from cbl.plants import make_plant, run_params
 
     checked = load_program(job.file)
     exp = checked.experiments[job.experiment]
@@ -50,8 +50,9 @@ def run_job(job: TrialJob) -> dict[str, Any]:
         plan = replace(plan, explore_after=job.explore_after)
     assert checked.robot is not None
     plant = make_plant(job.plant, checked.robot, **dict(job.plant_options))
+    params = job.params or run_params(job.plant, checked.robot)
     return run_trial(checked, plan, plant, checkpoint=Path(job.checkpoint), resume=job.resume,
-                     params=job.params)
+                     params=params)
 
 
 def _safe(job: TrialJob) -> tuple[TrialJob, dict[str, Any] | None, str]:
@@ -82,4 +83,4 @@ def jobs_for(file: str, experiment: str, trials: Iterable[int], *, seed: int, pl
              params: RunParams | None = None) -> list[TrialJob]:
     cond = condition or experiment
     return [TrialJob(file, experiment, t, seed, plant, str(trial_path(out, cond, t)), resume,
-                     episodes, explore_after, params or RunParams()) for t in trials]
+                     episodes, explore_after, params) for t in trials]
