@@ -71,12 +71,17 @@ def test_parallel_rays_do_not_triangulate():
     assert cam.triangulate((0, 0, 0), (0, 0, -1), (0.1, 0, 0), (0, 0, -1)) is None
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.floats(0.02, 0.2), st.floats(0.4, 2.0))
-def test_apparent_radius_inverts(r, dist):
-    f = 207.8
-    px = cam.apparent_radius(f, (0.0, 0.0, -dist), r)
-    assert cam.radius_from_image(f, px, dist) == pytest.approx(r, rel=1e-9)
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.02, 0.2), st.floats(0.4, 2.0), st.floats(-0.5, 0.5), st.floats(-0.4, 0.4))
+def test_apparent_radius_inverts_anywhere_in_the_image(r, dist, ax, ay):
+    f, w, h = 207.8, 320, 240
+    pc = np.array([ax, ay, -1.0])
+    pc = pc / np.linalg.norm(pc) * dist
+    u, v, _ = cam.pixel(f, w, h, pc)
+    px = cam.apparent_radius(f, pc, r)
+    assert cam.radius_from_image(f, w, h, u, v, px, dist) == pytest.approx(r, rel=1e-9)
+    if ax == ay == 0.0:
+        assert px == pytest.approx(f * r / np.sqrt(dist ** 2 - r ** 2))
 
 
 def test_image_jacobian_matches_finite_differences(plant):

@@ -68,15 +68,24 @@ def triangulate(o1: Vec, d1: Vec, o2: Vec, d2: Vec) -> tuple[float, float, float
 
 
 def apparent_radius(f: float, pc: Vec, r: float) -> float:
-    """Image radius (px) of a sphere of radius ``r`` centred at camera-frame ``pc``: the
-    half-angle of its silhouette cone, asin(r / D), through the focal length."""
+    """Equal-area radius (px) of the image of a sphere of radius ``r`` centred at camera-frame
+    ``pc``. Its silhouette is a cone of half-angle asin(r / D); off the optical axis, at angle
+    t, the image is an ellipse with semi-axes f tan(a) / cos(t) and f tan(a) / cos(t)^2, so
+    the equal-area radius is f tan(a) / cos(t)^1.5."""
     d2 = pc[0] * pc[0] + pc[1] * pc[1] + pc[2] * pc[2]
-    return f * r / math.sqrt(max(d2 - r * r, 1e-12))
+    tan_a = r / math.sqrt(max(d2 - r * r, 1e-12))
+    cos_t = -pc[2] / math.sqrt(d2)
+    return f * tan_a / cos_t ** 1.5
 
 
-def radius_from_image(f: float, r_px: float, distance: float) -> float:
-    """Invert :func:`apparent_radius`: the sphere radius seen as ``r_px`` at ``distance``."""
-    return r_px * distance / math.sqrt(f * f + r_px * r_px)
+def radius_from_image(f: float, width: int, height: int, u: float, v: float, r_px: float,
+                      distance: float) -> float:
+    """Invert :func:`apparent_radius`: the sphere radius seen as ``r_px`` at pixel (u, v) and
+    ``distance`` from the camera."""
+    du, dv = u - 0.5 * width, v - 0.5 * height
+    cos_t = f / math.sqrt(f * f + du * du + dv * dv)
+    tan_a = r_px * cos_t ** 1.5 / f
+    return distance * tan_a / math.sqrt(1.0 + tan_a * tan_a)
 
 
 def image_jacobian(f: float, pos: np.ndarray, mat: np.ndarray, p: np.ndarray,

@@ -111,5 +111,6 @@ def percept(d: mujoco.MjData, vision: Vision, blobs: tuple[Blob | None, Blob | N
     radius = 0.0
     for c, b, o in zip(vision.cameras, blobs, centres):
         dist = math.dist(x, o)
-        radius += 0.5 * cam.radius_from_image(c.f, b.r_px, dist)  # type: ignore
+        radius += 0.5 * cam.radius_from_image(c.f, c.width, c.height, b.u, b.v, b.r_px,  # type: ignore
+                                              dist)
     return Percept(bl, br, np.array(x), radius)
