@@ -143,7 +143,6 @@ program learner {
 """
     f = tmp_path / "learner.cbl"
     f.write_text(src.replace("robot planar", f"robot planar"))
-    (tmp_path / "robots").symlink_to(PROGRAMS.parent.parent / "robots")
     c = load_program(f)
     with pytest.raises(CblRuntimeError, match="learns its policy"):
         Interpreter(c, PlanarPlant(c.robot)).run_episode("learner", scene="front")

@@ -78,7 +78,6 @@ def test_hand_written_program_hidden_target(tmp_path: Path, checked):
 def test_learning_run_logs_curve_and_q_values(tmp_path: Path, checked):
     f = tmp_path / "learn.cbl"
     f.write_text(PROGRAMS.read_text() + LEARNER)
-    (tmp_path / "robots").symlink_to(TESTS / "robots")
     c = load_program(f)
     program = c.programs["reach_touch_learn"]
     table = new_table(program, np.random.default_rng(0))

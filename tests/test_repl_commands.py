@@ -66,7 +66,6 @@ def test_help_and_aliases():
 def test_paths_may_be_quoted(tmp_path):
     f = tmp_path / "with space.cbl"
     f.write_text(PLANAR.read_text())
-    (tmp_path / "robots").symlink_to(PLANAR.parent.parent / "robots")
     out, err, repl = session([f':load "{f}"', f":record '{tmp_path}/a b.rrd'"], load=False)
     assert err == "" and repl.session.file == f.resolve()
     assert f"recording the next runs to {tmp_path}/a b.rrd" in out

@@ -100,7 +100,6 @@ def test_load_keeps_typed_declarations_that_still_check(session, tmp_path):
     session.declare(FOO, session.next_label())
     other = tmp_path / "other.cbl"
     other.write_text("robot planar\npotential foo : q -> theta = quadratic()\n")
-    (tmp_path / "robots").symlink_to(PLANAR.parent.parent / "robots")
     assert session.load(other) == ["potential foo"]  # foo clashes with the new file's foo
     assert session.entries == [] and session.checked.potentials["foo"].cit == "q"
     session.declare("potential bar : x -> theta = quadratic()", session.next_label())
@@ -109,7 +108,6 @@ def test_load_keeps_typed_declarations_that_still_check(session, tmp_path):
 
 
 def test_load_reports_the_files_own_errors_under_its_name(session, tmp_path):
-    (tmp_path / "robots").symlink_to(PLANAR.parent.parent / "robots")
     bad = tmp_path / "bad.cbl"
     bad.write_text("robot planar\npotential foo : x -> thta = quadratic()\n")
     lines = errors(session.load, bad)
@@ -120,7 +118,6 @@ def test_load_reports_the_files_own_errors_under_its_name(session, tmp_path):
 def test_check_rereads_the_file(tmp_path):
     f = tmp_path / "f.cbl"
     f.write_text(PLANAR.read_text())
-    (tmp_path / "robots").symlink_to(PLANAR.parent.parent / "robots")
     s = Session()
     s.load(f)
     f.write_text(PLANAR.read_text() + "\npotential late : x -> theta = quadratic()\n")

@@ -1,6 +1,6 @@
 """Test doubles shipped with CBL: small plants that implement the Plant protocol exactly.
 
-``PlanarPlant``: a kinematic planar arm, hand and pan/tilt camera (tests/robots/planar).
+``PlanarPlant``: a kinematic planar arm, hand and pan/tilt camera (robots/planar).
 ``MapPlant``: sensors and quantities given as functions of the motor vector, for property tests.
 """
 

@@ -1,4 +1,4 @@
-"""PlanarPlant: a small kinematic plant for tests, described as data (tests/robots/planar).
+"""PlanarPlant: a small kinematic plant for tests, described as data (robots/planar).
 
 A two-link arm in the plane z = 0 (effector ``arm``; its ``x`` quantity is the hand position),
 a one-joint hand at its tip (effector ``hand``; ``f_hand`` is the finger force), a pan/tilt
@@ -17,21 +17,20 @@ smoothly as the finger closes onto the target at g_c); farther away ``f_hand`` i
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
 from cbl.errors import CblResourceError, CblRuntimeError, did_you_mean
-from cbl.robot import Robot, load_robot
+from cbl.robot import Robot, installed_robots, load_robot
 
-PLANAR_DIR = Path(__file__).resolve().parents[2] / "tests" / "robots" / "planar"
+PLANAR_DIR = installed_robots() / "planar"
 EFFECTORS = {"arm": slice(0, 2), "hand": slice(2, 3), "head": slice(3, 5)}
 _IDENTITY_SENSORS = {"theta_arm": "arm", "theta_head": "head"}
 
 
 def load_planar() -> Robot:
-    """The planar robot's description (tests/robots/planar/robot.toml of the repository)."""
+    """The planar robot's description (robots/planar/robot.toml, installed with CBL)."""
     if not (PLANAR_DIR / "robot.toml").is_file():
         raise CblResourceError(f"no planar robot description at {PLANAR_DIR}")
     return load_robot(PLANAR_DIR)

@@ -1,4 +1,4 @@
-# Programs shaped like those of programs/, for the planar test robot (tests/robots/planar).
+# Programs shaped like those of programs/, for the planar test robot (robots/planar).
 robot planar
 
 potential reach   : x -> theta     = quadratic()
