@@ -14,6 +14,7 @@ from cbl.lang.load import load_program
 from cbl.record import Recorder
 from cbl.record import paths as P
 from cbl.record.readback import read_recording
+from cbl.plants import run_params
 from cbl.runtime.interpreter import Interpreter
 
 REPO = Path(__file__).resolve().parents[1]
@@ -30,7 +31,8 @@ def test_saccade_track_on_dexter(tmp_path: Path):
     plant = load(checked.robot)
     path = tmp_path / "dexter.rrd"
     with Recorder(path, checked=checked, program="saccade_track", plant=plant, every=2) as r:
-        ep = Interpreter(checked, plant, observers=[r]).run_episode(
+        params = run_params("mujoco", checked.robot)
+        ep = Interpreter(checked, plant, observers=[r], params=params).run_episode(
             "saccade_track", scene="small_front", seed=1)
     assert ep.goal
     rec = read_recording(path)
