@@ -1,0 +1,123 @@
+"""The paper's programs on the MuJoCo Dexter through the interpreter and the real controllers."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cbl.lang.load import load_program
+from cbl.plants import run_params
+from cbl.runtime.interpreter import Interpreter
+from cbl.runtime.observer import Observer
+
+pytest.importorskip("mujoco")
+PROGRAMS = Path(__file__).resolve().parents[1] / "programs"
+
+
+@pytest.fixture(scope="module")
+def by_hand():
+    return load_program(PROGRAMS / "reach_touch_by_hand.cbl")
+
+
+@pytest.fixture(scope="module")
+def plant(by_hand):
+    from cbl.sim import load
+
+    return load(by_hand.robot)
+
+
+class Forces(Observer):
+    """The touching hand's fingertip forces over the last ticks of the episode."""
+
+    tick_every = 1
+
+    def __init__(self, plant):
+        self.plant, self.last = plant, []
+
+    def on_episode_start(self, *a):
+        self.last = []
+
+    def on_tick(self, view):
+        for hand in ("f_hand_left", "f_hand_right", "f_hand_both"):
+            f = self.plant.signal(hand)
+            if f is not None:
+                self.last = (self.last + [(hand, np.array(f))])[-10:]
+                return
+
+
+def run(checked, plant, program, scene, seed):
+    forces = Forces(plant)
+    interp = Interpreter(checked, plant, observers=[forces], params=run_params("mujoco", checked.robot))
+    ep = interp.run_episode(program, scene=scene, seed=seed)
+    return ep, forces
+
+
+@pytest.mark.parametrize("scene,hand", [("small_front", "f_hand_left"), ("small_left", "f_hand_left"),
+                                        ("small_right", "f_hand_right")])
+def test_reach_touch_by_hand_touches_with_the_right_hand_at_2_newtons(by_hand, plant, scene, hand):
+    ok = 0
+    for seed in range(3):
+        ep, forces = run(by_hand, plant, "reach_touch_by_hand", scene, seed)
+        if ep.goal and forces.last and forces.last[-1][0] == hand:
+            ok += bool(np.all(np.abs(forces.last[-1][1] - 2.0) < 0.5))
+    assert ok >= 2, (scene, ok)
+
+
+def test_the_trace_follows_fig4(by_hand, plant):
+    ep, _ = run(by_hand, plant, "reach_touch_by_hand", "small_front", 1)
+    states = [t.state for t in ep.top_transitions] + [ep.top_transitions[-1].next_state]
+    assert states[0] == ("X", "X", "X") and states[1] == ("X", "0", "-")
+    assert ("X", "0", "0") in states and states[-1][2] == "1"
+
+
+def test_hidden_object_is_found_by_saccade_track(by_hand, plant):
+    ep, forces = run(by_hand, plant, "reach_touch_by_hand", "small_hidden", 1)
+    top = ep.top_transitions
+    assert top[0].next_state == ("X", "-", "-")  # not in view at first
+    assert "saccade_track" in [t.action_text for t in top]
+    assert ep.goal and np.all(np.abs(forces.last[-1][1] - 2.0) < 0.5)
+
+
+def test_saccade_track_centres_the_target(by_hand, plant):
+    ep, _ = run(by_hand, plant, "saccade_track", "small_hidden", 2)
+    assert ep.goal
+    q = plant.signal("q_sat")
+    centre = plant.named_reference("center", "q_sat")
+    assert q is not None and np.linalg.norm(q - centre) < 5.0  # pixels
+
+
+def test_touch_under_reach_keeps_reach_rate(plant):
+    """touch <| reach: the reach's phi falls as fast as with the reach alone."""
+    src = """robot dexter
+potential reach : x -> theta = quadratic()
+potential touch : f -> theta = quadratic(reference = 2.0)
+program alone { actions { reach(x_sat, arm_left) } state (reach) policy { (_) => reach } goal (1) limit 10 }
+program under { actions { touch(f_hand_left, hand_left) <| reach(x_sat, arm_left) } state (reach, touch)
+    policy { (_, _) => touch(f_hand_left, hand_left) <| reach(x_sat, arm_left) } goal (1, _) limit 10 }
+"""
+    from cbl.lang.load import check_text
+
+    checked = check_text(src, "<test>", base_dir=PROGRAMS)
+
+    class Phi(Observer):
+        tick_every = 1
+
+        def __init__(self):
+            self.phi = []
+
+        def on_tick(self, v):
+            self.phi.append(next(p.phi for p in v.primitives if p.potential == "reach"))
+
+    def ticks_to_half(program):
+        o = Phi()
+        Interpreter(checked, plant, observers=[o], params=run_params("mujoco", checked.robot)) \
+            .run_episode(program, scene="small_front", seed=4)
+        phi = np.array(o.phi)
+        phi = phi[np.isfinite(phi)]
+        assert phi.size > 10, program
+        return int(np.argmax(phi < 0.5 * phi[0]))
+
+    alone, under = ticks_to_half("alone"), ticks_to_half("under")
+    assert alone > 0 and abs(alone - under) <= max(3, 0.1 * alone), (alone, under)
