@@ -22,6 +22,7 @@ def model(dexter) -> mujoco.MjModel:
 
 def test_model_loads_without_warnings(dexter, model):
     heard: list[str] = []
+    old = mujoco.get_mju_user_warning()
     mujoco.set_mju_user_warning(heard.append)
     try:
         d = mujoco.MjData(model)
@@ -29,7 +30,7 @@ def test_model_loads_without_warnings(dexter, model):
         mujoco.mj_forward(model, d)
         mujoco.mj_step(model, d, 50)
     finally:
-        mujoco.set_mju_user_warning(None)
+        mujoco.set_mju_user_warning(old)
     assert heard == []
     assert all(w.number == 0 for w in d.warning)
 
