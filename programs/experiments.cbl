@@ -36,3 +36,19 @@ experiment flat {
         scenes large_center, small_left, small_right, small_left_moving_right, small_right_moving_left
     }
 }
+
+# The staged protocol as the robot ran it (Fig. 6): 25 episodes with a small ball in reach of the
+# left hand, then the rich stage. Exploration was turned off after the first stage:
+#   cbl learn programs/experiments.cbl --experiment on_robot --trials 10 --explore-off-after 25 \
+#       --reference STAGED_RUN/curves.csv --out DIR
+experiment on_robot {
+    program reach_touch
+    trials 10
+    stage 25 episodes {
+        scenes small_front
+        only arm_left, hand_left
+    }
+    stage 175 episodes {
+        scenes large_center, small_left, small_right, small_left_moving_right, small_right_moving_left
+    }
+}

@@ -82,7 +82,7 @@ def test_flat_is_concrete(experiments):
 
 def test_experiments_are_the_papers(experiments):
     e = experiments.experiments
-    assert list(e) == ["staged", "concurrent", "flat"]
+    assert list(e) == ["staged", "concurrent", "flat", "on_robot"]
     staged = e["staged"]
     assert staged.program == "reach_touch" and staged.trials == 100
     first, second = staged.stages
@@ -93,3 +93,8 @@ def test_experiments_are_the_papers(experiments):
         (stage,) = e[name].stages
         assert (e[name].program, e[name].trials, stage.episodes, stage.scenes) == (
             program, 100, 200, RICH)
+    robot = e["on_robot"]  # Fig. 6: 25 episodes in reach of the left hand, 10 trials
+    first, second = robot.stages
+    assert (robot.trials, first.episodes, first.scenes, first.only) == (
+        10, 25, ("small_front",), ("arm_left", "hand_left"))
+    assert (second.episodes, second.scenes) == (175, RICH)
