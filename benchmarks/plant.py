@@ -7,9 +7,10 @@ Prints, for the Dexter model at the given rates (defaults 500 Hz physics, 100 Hz
   quantity and Jacobian, x_sat, the hand's forces and their Jacobian, two applies) plus
   ``plant.step()`` (commit, substeps, kinematics, health, the object model's sampling);
 - the ratio plant / bare (target <= 1.5) and the real-time factor (simulated s per wall s).
-Wall-clock figures only; nothing is asserted.
+Timing: many short chunks (20 ticks) of each, interleaved, and the fastest chunk of each kept:
+on a shared machine the other processes only ever slow a chunk down. Nothing is asserted.
 
-    python benchmarks/plant.py [--ticks N] [--physics-hz F] [--control-hz F]
+    python benchmarks/plant.py [--chunks N] [--physics-hz F] [--control-hz F]
 """
 
 from __future__ import annotations
@@ -66,20 +67,21 @@ def plant_us(plant, ticks: int) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--ticks", type=int, default=3000)
+    ap.add_argument("--chunks", type=int, default=150, help="chunks of 20 ticks of each")
     ap.add_argument("--physics-hz", type=float, default=500.0)
     ap.add_argument("--control-hz", type=float, default=100.0)
     a = ap.parse_args()
     plant = cbl.sim.load("dexter", physics_hz=a.physics_hz, control_hz=a.control_hz)
     settle(plant)
     contacts = plant.data.ncon
-    best_bare, best_plant = [], []
-    for _ in range(3):  # interleaved rounds: the best of each, as the least disturbed
-        best_bare.append(bare_us(plant, a.ticks))
-        best_plant.append(plant_us(plant, a.ticks))
-    bare, tick = min(best_bare), min(best_plant)
+    bares, ticks = [], []
+    for _ in range(a.chunks):
+        bares.append(bare_us(plant, 20))
+        ticks.append(plant_us(plant, 20))
+    bare, tick = min(bares), min(ticks)
     print(f"Dexter MuJoCo plant, physics {a.physics_hz:g} Hz, control {a.control_hz:g} Hz "
-          f"({plant.substeps} substeps), {contacts} contacts, {a.ticks} ticks x 3 rounds")
+          f"({plant.substeps} substeps), {contacts} contacts, fastest of {a.chunks} chunks of "
+          f"20 ticks (medians: bare {np.median(bares):.0f}, plant {np.median(ticks):.0f} us)")
     print(f"  bare mj_step x{plant.substeps}:          {bare:8.1f} us/tick "
           f"({bare / plant.substeps:.1f} us/step)")
     print(f"  plant tick (signals, Jacobians, apply, step): {tick:8.1f} us/tick")

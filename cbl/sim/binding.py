@@ -14,7 +14,7 @@ from typing import Any, Mapping
 import mujoco
 import numpy as np
 
-from cbl.errors import CblResourceError, did_you_mean
+from cbl.errors import did_you_mean
 from cbl.robot import Robot
 from cbl.sim.config import Tables
 from cbl.sim.frame import frame_signs

@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import math
-
 import mujoco
-import numpy as np
 
 _WATCHED = (
     (mujoco.mjtWarning.mjWARN_BADQACC, "the simulation diverged (bad acceleration)"),
@@ -31,11 +28,10 @@ class Health:
         """Record and return the first problem found now, keeping the first one of an episode."""
         if self.reason is not None:
             return self.reason
+        # MuJoCo itself flags non-finite positions, velocities and accelerations (and resets)
         if self._numbers.any():
             for w, why in self._watched:
                 if self._numbers[w]:
                     self.reason = f"{why} at t={d.time:.3f} s"
                     return self.reason
-        if not math.isfinite(float(np.sum(d.qacc))):
-            self.reason = f"the simulation diverged (non-finite state) at t={d.time:.3f} s"
         return self.reason

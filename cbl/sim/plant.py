@@ -109,17 +109,16 @@ class MujocoPlant:
             return q, self._eye[effector]
         if type_ != "x" or not eb.sites:
             return None
-        key = (effector, self._tick)
         x, J = self._x_quantity[effector]
         if self._x_stamp.get(effector) != self._tick:
-            dofs = self.b.motors.dofadr[eb.motors]
+            dofs = self._dofs[effector]
             for i, site in enumerate(eb.sites):
                 mujoco.mj_jacSite(self.model, self.data, self._jacp, None, site)
                 block = J[3 * i:3 * i + 3]
                 np.take(self._jacp, dofs, axis=1, out=block)
                 block *= self._signs_col
                 np.multiply(self.b.signs, self.data.site_xpos[site], out=x[3 * i:3 * i + 3])
-            self._x_stamp[effector] = key[1]
+            self._x_stamp[effector] = self._tick
         return x, J
 
     def named_reference(self, name: str, sensor: str) -> np.ndarray | None:
@@ -269,6 +268,7 @@ class MujocoPlant:
                                                                          eb.motors.size)))
                             for e, eb in self.b.effectors.items() if eb.sites}
         self._x_stamp: dict[str, int] = {}
+        self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
         self._constant_jac = self._constant_jacobians()
         self._tick = 0
         self._percept_tick = -1

@@ -19,14 +19,14 @@ from cbl.sim import camera as cam
 from cbl.sim.binding import Camera, ObjectBinding, Vision
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Blob:
     u: float
     v: float
     r_px: float  # apparent radius (pixels)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Percept:
     """The target as the robot perceives it (world frame); ``x`` None unless seen twice."""
 
@@ -46,7 +46,9 @@ def geometric_blobs(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, obj: Ob
     p = d.xpos[obj.body]
     pl = p.tolist()
     r = float(m.geom_size[obj.geom, 0])
-    return tuple(_blob(m, d, vision, c, obj, p, pl, r, rng) for c in vision.cameras)  # type: ignore
+    left, right = vision.cameras
+    return (_blob(m, d, vision, left, obj, p, pl, r, rng),
+            _blob(m, d, vision, right, obj, p, pl, r, rng))
 
 
 def _blob(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, c: Camera, obj: ObjectBinding,
@@ -89,10 +91,14 @@ def _hidden(m: mujoco.MjModel, d: mujoco.MjData, pos: np.ndarray, p: np.ndarray,
     return all(_first(m, d, pos, q) != obj.geom for q in (p + a, p - a, p + b, p - b))
 
 
+_dir = np.zeros(3)
+
+
 def _first(m: mujoco.MjModel, d: mujoco.MjData, pos: np.ndarray, q: np.ndarray) -> int:
     """The geom a ray from ``pos`` toward ``q`` meets first (-1: none)."""
-    v = q - pos
-    mujoco.mj_ray(m, d, pos, v / math.sqrt(v @ v), None, 1, -1, _geomid)
+    np.subtract(q, pos, out=_dir)
+    np.multiply(_dir, 1.0 / math.sqrt(float(_dir @ _dir)), out=_dir)
+    mujoco.mj_ray(m, d, pos, _dir, None, 1, -1, _geomid)
     return int(_geomid[0])
 
 
