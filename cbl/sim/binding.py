@@ -18,6 +18,7 @@ from cbl.errors import did_you_mean
 from cbl.robot import Robot
 from cbl.sim.config import Tables
 from cbl.sim.frame import frame_signs
+from cbl.sim.objects import ObjectBinding, bind_objects
 
 OBJ = mujoco.mjtObj
 
@@ -75,26 +76,6 @@ class Vision:
 
 
 @dataclass(frozen=True)
-class ObjectBinding:
-    """A saturated target and how a scene presents it."""
-
-    name: str
-    body: int
-    geom: int
-    qadr: int  # its free joint's qpos address (7 values)
-    dofadr: int  # ... and dof address (6 values)
-    holder: int  # mocap index of its holder, or -1 for a free object
-    radius: tuple[float, float]
-    stop_y: float | None  # a moving holder stops at |y| = stop_y (robot frame)
-    rest_z: float | None  # a free object rests with its centre at rest_z + radius
-    rest_mocap: int  # mocap index of a movable support (a stand) set down under it, or -1
-    park: np.ndarray  # world position while another object is presented
-    mass: float
-    backstop: int = -1  # mocap index of a stop set down touching the ball's far side, or -1
-    backstop_gap: float = 0.0  # from the stop's origin to its face toward the ball (m)
-
-
-@dataclass(frozen=True)
 class Binding:
     home: int  # keyframe id
     signs: np.ndarray  # robot frame = signs * world frame
@@ -113,16 +94,19 @@ class Binding:
 
 def bind(robot: Robot, model: mujoco.MjModel) -> Binding:
     """Resolve every ``mujoco`` name of ``robot`` in ``model``."""
-    return _Binder(robot, model).binding()
+    return Binder(robot, model).binding()
 
 
-class _Binder:
+class Binder:
+    """Reads one description's ``mujoco`` tables against one model."""
+
     def __init__(self, robot: Robot, model: mujoco.MjModel):
         self.robot, self.m = robot, model
         self.t = Tables(robot.path / "robot.toml")
         self.top = self.t.table(robot.plant, "mujoco", "mujoco")
 
     def id(self, kind: int, name: str, key: str) -> int:
+        """The id of ``name`` in the model, or an error naming ``key`` and the nearest names."""
         i = mujoco.mj_name2id(self.m, kind, name)
         if i < 0:
             known = [mujoco.mj_id2name(self.m, kind, j) or "" for j in range(_count(self.m, kind))]
@@ -147,7 +131,7 @@ class _Binder:
             large_volume=t.number(ctx, "large_volume", "mujoco.context.large_volume", 0.002, True),
             motors=motors, effectors=effectors, sources=sources, touch=touch,
             image_camera=image, joint_sensor=joints,
-            vision=self.vision(motors), objects=self.objects(),
+            vision=self.vision(motors), objects=bind_objects(self),
         )
 
     # --- effectors and the motor vector ---------------------------------------------------
@@ -324,71 +308,6 @@ class _Binder:
             t.number(v, "nominal_depth", "mujoco.vision.nominal_depth", 0.8, positive=True),
             np.array(moved, dtype=np.intp),
         )
-
-    # --- objects --------------------------------------------------------------------------
-
-    def objects(self) -> dict[str, ObjectBinding]:
-        m, t = self.m, self.t
-        out = {}
-        for name, o in t.table(self.top, "objects", "mujoco.objects").items():
-            key = f"mujoco.objects.{name}"
-            if not isinstance(o, dict):
-                raise t.fail(key, "must be a table")
-            body = self.id(OBJ.mjOBJ_BODY, t.string(o, "body", f"{key}.body"), f"{key}.body")
-            geom = self.id(OBJ.mjOBJ_GEOM, t.string(o, "geom", f"{key}.geom"), f"{key}.geom")
-            if m.body_jntnum[body] != 1 or m.jnt_type[m.body_jntadr[body]] != mujoco.mjtJoint.mjJNT_FREE:
-                raise t.fail(f"{key}.body", f"body '{o['body']}' must have one free joint")
-            if m.geom_type[geom] != mujoco.mjtGeom.mjGEOM_SPHERE or m.geom_bodyid[geom] != body:
-                raise t.fail(f"{key}.geom", f"geom '{o['geom']}' must be a sphere of its body")
-            holder = -1
-            if "holder" in o:
-                hb = self.id(OBJ.mjOBJ_BODY, t.string(o, "holder", f"{key}.holder"), f"{key}.holder")
-                holder = int(m.body_mocapid[hb])
-                if holder < 0:
-                    raise t.fail(f"{key}.holder", f"body '{o['holder']}' is not a mocap body")
-            rest_z, rest_mocap = self.support(o, key)
-            lo, hi = t.numbers(o, "radius", f"{key}.radius", 2)
-            stop, gap = self.backstop(o, key)
-            j = int(m.body_jntadr[body])
-            out[name] = ObjectBinding(
-                name=name, body=body, geom=geom, qadr=int(m.jnt_qposadr[j]),
-                dofadr=int(m.jnt_dofadr[j]), holder=holder, radius=(lo, hi),
-                stop_y=t.number(o, "stop_y", f"{key}.stop_y") if "stop_y" in o else None,
-                rest_z=rest_z, rest_mocap=rest_mocap,
-                park=np.array(t.numbers(o, "park", f"{key}.park", 3)),
-                mass=float(m.body_mass[body]), backstop=stop, backstop_gap=gap)
-        if not out:
-            raise t.fail("mujoco.objects", "names no object")
-        return out
-
-
-    def support(self, o: Mapping[str, Any], key: str) -> tuple[float | None, int]:
-        """The height a free ball rests on (the top of a box or cylinder) and, when that geom
-        belongs to a mocap body (a stand), the mocap set down under the ball."""
-        if "rest_on" not in o:
-            return None, -1
-        m = self.m
-        g = self.id(OBJ.mjOBJ_GEOM, self.t.string(o, "rest_on", f"{key}.rest_on"), f"{key}.rest_on")
-        half = {int(mujoco.mjtGeom.mjGEOM_BOX): 2, int(mujoco.mjtGeom.mjGEOM_CYLINDER): 1}.get(int(m.geom_type[g]))
-        if half is None:
-            raise self.t.fail(f"{key}.rest_on", f"geom '{o['rest_on']}' must be a box or a cylinder")
-        d = mujoco.MjData(m)
-        mujoco.mj_kinematics(m, d)
-        top = float(d.geom_xpos[g, 2] + m.geom_size[g, half])
-        return top, int(m.body_mocapid[m.geom_bodyid[g]])
-
-    def backstop(self, o: Mapping[str, Any], key: str) -> tuple[int, float]:
-        """A mocap body with one box, set down against the far side (+x) of a free ball."""
-        if "backstop" not in o:
-            return -1, 0.0
-        m = self.m
-        name = self.t.string(o, "backstop", f"{key}.backstop")
-        b = self.id(OBJ.mjOBJ_BODY, name, f"{key}.backstop")
-        g = int(m.body_geomadr[b])
-        if m.body_mocapid[b] < 0 or m.body_geomnum[b] != 1 or m.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX:
-            raise self.t.fail(f"{key}.backstop", f"body '{name}' must be a mocap body with one box")
-        return int(m.body_mocapid[b]), float(m.geom_size[g, 0])
-
 
 def _is_position(m: mujoco.MjModel, a: int) -> bool:
     """gain kp, bias -kp q (- kv qdot): MuJoCo's position actuator."""

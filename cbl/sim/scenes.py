@@ -18,7 +18,7 @@ import numpy as np
 
 from cbl.errors import CblRuntimeError
 from cbl.robot import SceneDef
-from cbl.sim.binding import ObjectBinding
+from cbl.sim.objects import ObjectBinding
 
 
 @dataclass(frozen=True)

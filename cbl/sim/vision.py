@@ -16,7 +16,8 @@ import mujoco
 import numpy as np
 
 from cbl.sim import camera as cam
-from cbl.sim.binding import Camera, ObjectBinding, Vision
+from cbl.sim.binding import Camera, Vision
+from cbl.sim.objects import ObjectBinding
 
 
 @dataclass(frozen=True, slots=True)
