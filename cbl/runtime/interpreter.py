@@ -301,6 +301,9 @@ class Interpreter:
                 break
             if params.episode_ticks and self.ticks >= params.episode_ticks:
                 break
+        if self.observers.tickers and not self.observers.wants_tick(self.ticks):
+            # the tick that ended the action is always shown, whatever the decimation
+            self._tick_view(run, action, prims, preds, keys, every=True)
         self._remember(run, action, binding, preds)
         return reason
 
@@ -363,8 +366,8 @@ class Interpreter:
         return out
 
     def _tick_view(self, run: _Run, action: ControllerAction, prims: list[Primitive],
-                   preds: list[Predicate], keys: list[str]) -> None:
-        observers = self.observers.wants_tick(self.ticks)
+                   preds: list[Predicate], keys: list[str], every: bool = False) -> None:
+        observers = self.observers.tickers if every else self.observers.wants_tick(self.ticks)
         if not observers:
             return
         samples = tuple(

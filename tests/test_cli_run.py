@@ -1,0 +1,59 @@
+"""`cbl run` end to end: exit 0, the summary JSON, the .rrd file read back through rerun's reader."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cbl.record import paths as P
+from cbl.record.readback import read_recording
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def cbl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "cbl.cli", *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=600)
+
+
+def test_run_learns_and_records_on_mujoco(tmp_path):
+    pytest.importorskip("mujoco")
+    out = cbl("run", str(ROOT / "programs" / "experiments.cbl"), "--experiment", "staged",
+              "--episodes", "3", "--record", "rt.rrd", "--summary", "s.json",
+              "--save-policy", "p.json", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert "staged: 3 episodes on mujoco" in out.stdout
+    summary = json.loads((tmp_path / "s.json").read_text())["episodes"]
+    assert len(summary) == 3
+    for e in summary:
+        assert e["scene"] in ("small_front", "small_hidden")
+        assert e["transitions"] and set(e["context"]) >= {"position", "velocity", "volume"}
+    assert sum(e["goal"] for e in summary) >= 2
+    assert json.loads((tmp_path / "p.json").read_text())["meta"]["program"] == "reach_touch"
+    rec = read_recording(tmp_path / "rt.rrd")
+    _, phi = rec[P.controller("reach(x_sat, arm_left)", "phi")].scalars()
+    phi = phi[np.isfinite(phi)]
+    assert phi.size > 10 and phi.min() < 0.2 * phi.max()  # the reach converges
+    assert rec.under(P.WORLD)  # the 3-D scene is there
+
+
+def test_run_a_program_with_a_bad_scene_is_a_usage_error(tmp_path):
+    out = cbl("run", str(ROOT / "programs" / "reach_touch_by_hand.cbl"), "--scene", "nowhere",
+              "--no-record", cwd=tmp_path)
+    assert out.returncode == 2
+    assert "unknown scene 'nowhere'" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_run_default_records_to_name_rrd(tmp_path):
+    out = cbl("run", str(ROOT / "tests" / "programs" / "planar.cbl"), "--plant", "planar",
+              "--program", "reach_only", "--scene", "front", "--episodes", "2", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "reach_only.rrd").is_file() and "recording:" in out.stdout
+    rec = read_recording(tmp_path / "reach_only.rrd")
+    _, pred = rec[P.controller("reach(x_sat, arm)", "predicate")].scalars()
+    assert pred[-1] == 1.0  # the predicate ends converged
