@@ -17,6 +17,8 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
+from cbl.learn.reward import best_per_scene
+
 
 @dataclass(frozen=True)
 class Curve:
@@ -30,14 +32,9 @@ class Curve:
 
 
 def scene_optimum(docs: Sequence[dict[str, Any]]) -> dict[str, float]:
-    best: dict[str, float] = {}
-    for d in docs:
-        runs = [(r["scene"], r["reward"], r["transitions"]) for r in d["records"]]
-        runs += [(g["scene"], g["reward"], g["transitions"]) for g in d.get("greedy", [])]
-        for scene, reward, n in runs:
-            if n and reward > 0:
-                best[scene] = max(best.get(scene, 0.0), reward / n)
-    return best
+    runs = [(r["scene"], r["reward"], r["transitions"])
+            for d in docs for r in [*d["records"], *d.get("greedy", [])]]
+    return dict(best_per_scene(runs).best)
 
 
 def normalised_matrix(docs: Sequence[dict[str, Any]], optimum: dict[str, float]) -> np.ndarray:

@@ -1,0 +1,46 @@
+"""Learning curves and the summary: the paper's figure of merit from trial documents."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+import pytest
+
+from cbl.learn.curves import curve_of, curves_csv, episodes_to, summary_of
+
+
+def doc(records, stages=((2, ("a",)), (2, ("b",)))):
+    return {
+        "plan": {"stages": [{"episodes": n, "scenes": list(s), "only": []} for n, s in stages]},
+        "records": [{"scene": s, "reward": r, "transitions": t} for s, r, t in records],
+        "greedy": [],
+    }
+
+
+def test_each_episode_is_normalised_by_its_scenes_best():
+    d1 = doc([("a", 1, 4), ("a", 1, 2), ("b", 0, 5), ("b", 1, 3)])
+    d2 = doc([("a", 1, 2), ("a", 0, 9), ("b", 1, 6), ("b", 1, 3)])
+    c = curve_of("x", [d1, d2], epsilon=0.2)
+    assert c.optimum == {"a": 0.5, "b": pytest.approx(1 / 3)}
+    # episode 0: (0.25/0.5 + 0.5/0.5) / 2; episode 2: (0 + (1/6)/(1/3)) / 2
+    assert c.mean[0] == pytest.approx(0.75) and c.mean[2] == pytest.approx(0.25)
+    assert c.spread[1] == pytest.approx(0.5) and c.switches == (2,)
+
+
+def test_summary_counts_episodes_to_90_percent_over_a_full_window():
+    good = [("a", 1, 2)] * 30
+    bad = [("a", 0, 5)] * 10
+    c = curve_of("x", [doc(bad + good, ((40, ("a",)),))], epsilon=0.2)
+    s = summary_of(c, window=10)
+    assert s["episodes_to_90_percent"] == 18  # 0.72 = 0.9 x 0.8 first reached at episode 18
+    assert s["final_mean"] == pytest.approx(1.0) and s["trials"] == 1
+    assert episodes_to(c, 2.0) is None
+
+
+def test_csv_has_a_row_per_condition_and_episode():
+    c = curve_of("staged", [doc([("a", 1, 2)] * 4)])
+    rows = list(csv.DictReader(io.StringIO(curves_csv([c]))))
+    assert [r["episode"] for r in rows] == ["0", "1", "2", "3"]
+    assert {r["condition"] for r in rows} == {"staged"} and np.isclose(float(rows[0]["mean"]), 1.0)
