@@ -57,3 +57,19 @@ def test_run_default_records_to_name_rrd(tmp_path):
     rec = read_recording(tmp_path / "reach_only.rrd")
     _, pred = rec[P.controller("reach(x_sat, arm)", "predicate")].scalars()
     assert pred[-1] == 1.0  # the predicate ends converged
+
+
+def test_query_prints_the_binding_psi_chooses(tmp_path):
+    pytest.importorskip("mujoco")
+    out = cbl("run", str(ROOT / "programs" / "experiments.cbl"), "--experiment", "concurrent",
+              "--episodes", "2", "--no-record", "--save-policy", "p.json", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    q = cbl("query", "p.json", "touch(f, hand) <| reach(x, arm)", "position=0.5,-0.3,0.8",
+            "velocity=0,0.2,0", "volume=0.0005", cwd=tmp_path)
+    assert q.returncode == 0, q.stderr
+    lines = dict(line.split("=") for line in q.stdout.split())
+    assert set(lines) == {"touch.sensor", "touch.effector", "reach.sensor", "reach.effector"}
+    side = lines["reach.effector"].removeprefix("arm_")
+    assert lines["touch.effector"] == f"hand_{side}" and lines["touch.sensor"] == f"f_hand_{side}"
+    bad = cbl("query", "p.json", "reach", "colour=red", cwd=tmp_path)
+    assert bad.returncode == 2 and "unknown context feature 'colour'" in bad.stderr
