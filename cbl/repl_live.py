@@ -172,7 +172,7 @@ class Live:
 
     def close_recording(self) -> str | None:
         """Finish the recording; returns where it went, if anywhere."""
-        target, rec = self.record_target, self.recorder
+        rec = self.recorder
         self.record_target, self.recorder = None, None
         if rec is not None:
             rec.close()

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cbl.errors import CblError, ErrorList
-from cbl.lang.checked import ControllerAction, ProgramAction, StateItem
+from cbl.lang.checked import ProgramAction, StateItem
 from cbl.lang.load import check_text, load_program
 from error_catalogue import CATALOGUE, NO_PRELUDE, OK, PRELUDE, PRELUDE_LINES
 

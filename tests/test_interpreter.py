@@ -142,7 +142,7 @@ program learner {
 }
 """
     f = tmp_path / "learner.cbl"
-    f.write_text(src.replace("robot planar", f"robot planar"))
+    f.write_text(src)
     c = load_program(f)
     with pytest.raises(CblRuntimeError, match="learns its policy"):
         Interpreter(c, PlanarPlant(c.robot)).run_episode("learner", scene="front")

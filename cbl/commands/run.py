@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
         raise CblUsageError(f"{args.file} names no robot: nothing to run it on")
     plan, name = _plan(checked, args)
     from cbl.learn.store import load_policy, save_policy
-    from cbl.learn.trial import interpreter_for, learner_from_policy, new_learner, run_trial
+    from cbl.learn.trial import learner_from_policy, new_learner, run_trial
     from cbl.plants import make_plant, run_params
 
     import numpy as np

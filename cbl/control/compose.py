@@ -106,7 +106,7 @@ class Composite:
 
     def compose(self) -> np.ndarray:
         """dtau from the primitives' current phi and grad (no plant access)."""
-        dtau, tmp, term, hs, ws = self.dtau, self._tmp, self._term, self._hs, self._ws
+        dtau, term, hs, ws = self.dtau, self._term, self._hs, self._ws
         pinv, gain, cap2 = self.law == "pinv", self.gain, self.max_step * self.max_step
         k = 0  # superiors so far: N = I - sum_{j<k} ws[j] hs[j] hs[j]^T
         norm2 = 0.0  # |dtau|^2
