@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from cbl.errors import CblResourceError
+from cbl.tables import Tables
 
 PREDICATE_SYMBOLS = ("X", "-", "0", "1")
 DESCRIPTION_FILE = "robot.toml"
@@ -182,30 +183,8 @@ def robot_by_name(name: str, near: str | Path | None = None) -> Robot:
     return _cache[d]
 
 
-class _Reader:
+class _Reader(Tables):
     """Validates the TOML tables one key at a time, naming the key on failure."""
-
-    def __init__(self, file: Path):
-        self.file = file
-
-    def fail(self, key: str, why: str) -> CblResourceError:
-        return CblResourceError(f"{self.file}: key '{key}': {why}")
-
-    def table(self, raw: Mapping[str, Any], key: str, required: bool = True) -> dict[str, Any]:
-        v = raw.get(key.rsplit(".", 1)[-1])
-        if v is None:
-            if required:
-                raise self.fail(key, "missing")
-            return {}
-        if not isinstance(v, dict):
-            raise self.fail(key, "must be a table")
-        return v
-
-    def string(self, raw: Mapping[str, Any], key: str, default: str | None = None) -> str:
-        v = raw.get(key.rsplit(".", 1)[-1], default)
-        if not isinstance(v, str):
-            raise self.fail(key, "missing" if v is None else "must be a string")
-        return v
 
     def floats(self, v: Any, key: str, n: int | None = None) -> tuple[float, ...]:
         if isinstance(v, (int, float)) and not isinstance(v, bool):
@@ -233,9 +212,9 @@ class _Reader:
         return name
 
     def robot(self, raw: Mapping[str, Any], d: Path) -> Robot:
-        name = self.ident(self.string(raw, "name"), "name")
+        name = self.ident(self.string(raw, "name", "name"), "name")
         types = {}
-        for t, v in self.table(raw, "types").items():
+        for t, v in self.table(raw, "types", "types").items():
             k = f"types.{self.ident(t, 'types')}"
             if not isinstance(v, dict):
                 raise self.fail(k, "must be a table")
@@ -245,15 +224,15 @@ class _Reader:
             types[t] = TypeDef(t, dim, str(v.get("doc", "")))
 
         effectors = {}
-        for n, v in self.table(raw, "effectors").items():
+        for n, v in self.table(raw, "effectors", "effectors").items():
             k = f"effectors.{self.ident(n, 'effectors')}"
             if not isinstance(v, dict):
                 raise self.fail(k, "must be a table")
-            t = self.string(v, f"{k}.type")
+            t = self.string(v, "type", f"{k}.type")
             if t not in types:
                 raise self.fail(f"{k}.type", f"unknown type '{t}'")
             effectors[n] = EffectorDef(n, t, str(v.get("doc", "")), _plant(v))
-        for n, v in self.table(raw, "effectors").items():
+        for n, v in self.table(raw, "effectors", "effectors").items():
             m = v.get("mount")
             if m is not None and (not isinstance(m, str) or m not in effectors or m == n):
                 raise self.fail(f"effectors.{n}.mount", f"unknown effector '{m}'")
@@ -262,13 +241,13 @@ class _Reader:
                 effectors[n] = EffectorDef(e.name, e.type, e.doc, e.plant, m)
 
         sensors = {}
-        for n, v in self.table(raw, "sensors").items():
+        for n, v in self.table(raw, "sensors", "sensors").items():
             k = f"sensors.{self.ident(n, 'sensors')}"
             if not isinstance(v, dict):
                 raise self.fail(k, "must be a table")
             if n in effectors:
                 raise self.fail(k, f"'{n}' is already an effector")
-            t = self.string(v, f"{k}.type")
+            t = self.string(v, "type", f"{k}.type")
             if t not in types:
                 raise self.fail(f"{k}.type", f"unknown type '{t}'")
             c = v.get("coupled")
@@ -279,7 +258,7 @@ class _Reader:
         resources = {**{n: s.type for n, s in sensors.items()},
                      **{n: e.type for n, e in effectors.items()}}
         classes = {}
-        for n, v in self.table(raw, "classes", required=False).items():
+        for n, v in self.table(raw, "classes", "classes", required=False).items():
             k = f"classes.{self.ident(n, 'classes')}"
             if n in resources or n in types:
                 raise self.fail(k, f"'{n}' is already a resource or type")
@@ -293,11 +272,11 @@ class _Reader:
             classes[n] = tuple(v)
 
         features = {}
-        for n, v in self.table(raw, "features", required=False).items():
+        for n, v in self.table(raw, "features", "features", required=False).items():
             k = f"features.{self.ident(n, 'features')}"
             if not isinstance(v, dict):
                 raise self.fail(k, "must be a table")
-            kind = self.string(v, f"{k}.kind")
+            kind = self.string(v, "kind", f"{k}.kind")
             if kind == "continuous":
                 dim = v.get("dim", 1)
                 if not isinstance(dim, int) or dim < 1:
@@ -316,7 +295,7 @@ class _Reader:
                 raise self.fail(f"{k}.kind", f"must be 'continuous' or 'discrete', not '{kind}'")
 
         scenes = {}
-        for n, v in self.table(raw, "scenes", required=False).items():
+        for n, v in self.table(raw, "scenes", "scenes", required=False).items():
             k = f"scenes.{self.ident(n, 'scenes')}"
             if not isinstance(v, dict):
                 raise self.fail(k, "must be a table")

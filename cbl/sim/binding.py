@@ -16,7 +16,7 @@ import numpy as np
 
 from cbl.errors import did_you_mean
 from cbl.robot import Robot
-from cbl.sim.config import Tables
+from cbl.tables import Tables
 from cbl.sim.frame import frame_signs
 from cbl.sim.objects import ObjectBinding, bind_objects
 

@@ -19,7 +19,7 @@ from cbl.errors import CblPlantError, CblRuntimeError, did_you_mean
 from cbl.robot import Robot
 from cbl.sim import camera as cam
 from cbl.sim.binding import Binding, bind
-from cbl.sim.config import Tables
+from cbl.tables import Tables
 from cbl.sim.health import Health
 from cbl.sim.model import load_model
 from cbl.sim.motors import Commands

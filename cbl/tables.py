@@ -1,4 +1,4 @@
-"""Reading the ``mujoco`` tables of a robot description, naming the key on every failure."""
+"""Typed reads from plain TOML tables (robot descriptions, plant tables), naming the key on every failure."""
 
 from __future__ import annotations
 
