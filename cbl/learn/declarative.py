@@ -10,14 +10,19 @@ from cbl.runtime.policy import first_match
 from cbl.runtime.results import State, Transition
 
 
+def starting_policy(program: ProgramDef):
+    """The program's own ``policy`` rules as a Q-table's starting policy (None without rules)."""
+    return (lambda s: first_match(program, s)) if program.policy else None
+
+
 def new_table(program: ProgramDef, rng: np.random.Generator) -> QTable:
     """An empty Q-table with the program's ``learn qlearning(...)`` constants; its own
     ``policy`` rules, if any, are the starting policy."""
     learn = program.learn
     if learn is None:
         raise ValueError(f"program '{program.name}' does not learn")
-    start = (lambda s: first_match(program, s)) if program.policy else None
-    return QTable(len(program.actions), learn.alpha, learn.gamma, learn.epsilon, rng, start=start)
+    return QTable(len(program.actions), learn.alpha, learn.gamma, learn.epsilon, rng,
+                  start=starting_policy(program))
 
 
 class QPolicy:

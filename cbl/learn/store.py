@@ -62,7 +62,7 @@ def save_policy(path: str | Path, policy: dict[str, Any]) -> None:
         text = json.dumps(policy, indent=1, allow_nan=False, sort_keys=False) + "\n"
     except (TypeError, ValueError) as e:
         raise CblDataError(f"{path}: the policy is not plain JSON data: {e}") from None
-    _write_atomic(path, text.encode("utf-8"))
+    write_atomic(path, text.encode("utf-8"))
 
 
 def load_policy(path: str | Path) -> dict[str, Any]:
@@ -122,7 +122,8 @@ def check_program(policy: dict[str, Any], program: str, file_hash: str | None = 
                            f"({meta['file_hash'][:19]}..., now {file_hash[:19]}...)")
 
 
-def _write_atomic(path: Path, data: bytes) -> None:
+def write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file, fsync and rename: all or nothing."""
     folder = path.parent if str(path.parent) else Path(".")
     try:
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")

@@ -22,10 +22,10 @@ from cbl.errors import CblDataError
 from cbl.lang.checked import CheckedProgram, ExperimentDef, ProgramDef, StageDef
 from cbl.learn import jsoncheck as jc
 from cbl.learn.binder import ProceduralBinder
-from cbl.learn.declarative import QPolicy, new_table
+from cbl.learn.declarative import QPolicy, new_table, starting_policy
 from cbl.learn.procedural import ProceduralPolicy
 from cbl.learn.qlearning import QTable
-from cbl.learn.store import _write_atomic, make_policy, validate_policy
+from cbl.learn.store import make_policy, validate_policy, write_atomic
 from cbl.runtime.binding import CyclingBinder
 from cbl.runtime.interpreter import Interpreter
 from cbl.runtime.observer import Observer
@@ -141,12 +141,7 @@ def learner_from_policy(checked: CheckedProgram, policy: Mapping[str, Any],
     prog = checked.programs[name]
     table = None
     if policy.get("qtable") is not None:
-        start = None
-        if prog.policy:
-            from cbl.runtime.policy import first_match
-
-            start = lambda s: first_match(prog, s)  # noqa: E731
-        table = QTable.from_json(policy["qtable"], rng, start=start)
+        table = QTable.from_json(policy["qtable"], rng, start=starting_policy(prog))
         if table.n_actions != len(prog.actions):
             raise CblDataError(f"the policy's Q-table has {table.n_actions} actions; "
                                f"program '{name}' has {len(prog.actions)}")
@@ -302,7 +297,7 @@ def trial_doc(plan: Plan, learner: Learner, records: list[EpisodeRecord], *, don
 
 def save_trial(path: Path, doc: dict[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    _write_atomic(path, json.dumps(doc, allow_nan=False).encode("utf-8"))
+    write_atomic(path, json.dumps(doc, allow_nan=False).encode("utf-8"))
 
 
 def load_trial(path: Path) -> dict[str, Any]:
