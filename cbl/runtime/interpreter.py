@@ -62,6 +62,7 @@ class _Run:
         self.seen: set[int] = set()
         self.sub: dict[str, str] = {}  # sub-program name -> its last predicate
         self.alias_keys: dict[str, str] = {}
+        self.has_features = any(item.kind == "feature" for item in program.state)
         for a in program.actions:
             if isinstance(a, ControllerAction):
                 for p in a.primitives:
@@ -71,10 +72,11 @@ class _Run:
 
     def state(self) -> State:
         preds = self.interp._predicates
+        context = self.interp.plant.context() if self.has_features else None
         out = []
         for i, item in enumerate(self.program.state):
             if item.kind == "feature":
-                out.append(str(self.interp.plant.context().get(item.name, UNKNOWN)))
+                out.append(str(context.get(item.name, UNKNOWN)))
             elif item.kind == "program":
                 out.append(self.sub.get(item.name, UNKNOWN))
             elif i not in self.seen:
@@ -131,6 +133,7 @@ class Interpreter:
         self._composites: dict[tuple[str, Binding], Composite] = {}
         self._cycles: dict[str, _Cycle] = {}
         self._rewards: dict[str, RewardFunction] = {}
+        self._compatible: dict[tuple[str, frozenset[str] | None], list[Binding]] = {}
         self._stack: list[_Run] = []
         self._transitions: list[Transition] = []
         self.ticks = 0
@@ -382,7 +385,10 @@ class Interpreter:
     # --- procedural binding and cycle-through ----------------------------------------------
 
     def _bind(self, action: ControllerAction) -> Binding:
-        compatible = compatible_bindings(action, self.checked.robot, self.only)
+        compatible = self._compatible.get((action.text, self.only))
+        if compatible is None:
+            compatible = compatible_bindings(action, self.checked.robot, self.only)
+            self._compatible[(action.text, self.only)] = compatible
         if not compatible:
             raise CblRuntimeError(f"no resources can be bound to '{action.text}'"
                                   + (f" within only {sorted(self.only)}" if self.only else ""))
