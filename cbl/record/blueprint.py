@@ -80,5 +80,14 @@ def make_blueprint(keys: Iterable[str], programs: Sequence[str] = (), cameras: S
         rrb.SelectionPanel(state="collapsed"),
         # collapsed: the play controls and time stay, the streams tree would take a quarter of
         # the window
-        rrb.TimePanel(state="collapsed", timeline=P.SIM_TIME, play_state="following"),  # latest data
+        rrb.TimePanel(state="collapsed", timeline=P.SIM_TIME, **_following()),
     )
+
+
+def _following() -> dict[str, str]:
+    """Follow the latest data: ``play_state="following"`` where the installed rerun-sdk has it
+    (0.41-0.45; 0.46 dropped the argument and follows a live stream by default)."""
+    import inspect
+
+    params = inspect.signature(rrb.TimePanel.__init__).parameters
+    return {"play_state": "following"} if "play_state" in params else {}
