@@ -56,3 +56,35 @@ def test_saccade_track_finds_the_hidden_ball(by_hand):
     ep, plant = run(by_hand, "saccade_track", "small_hidden", seed=2)
     assert ep.goal
     assert plant.signal("q_sat") is not None
+
+
+ENGAGED = """robot dexter
+potential reach : x -> theta = quadratic()
+potential touch : f -> theta = quadratic(reference = 2.0)
+program engaged {
+    actions { touch(f, hand) <| reach(x, arm)   touch(f, hand) }
+    state (reach, touch)
+    policy {
+        (_, 0) => touch(f, hand)
+        (_, _) => touch(f, hand) <| reach(x, arm)
+    }
+    goal (_, 1)
+    limit 12
+}
+"""
+
+
+def test_an_engaged_controller_is_kept_by_the_next_action(programs_dir):
+    """(_, 0) reached by touch <| reach with the right hand: `touch` is that touch, not the
+    left hand's, which comes first in the cycling order."""
+    from cbl.lang.load import check_text
+
+    checked = check_text(ENGAGED, "<test>", base_dir=programs_dir)
+    ep, plant = run(checked, "engaged", "small_right")
+    top = [t for t in ep.result.transitions if t.depth == 0]
+    touches = [t for t in top if t.action_text == "touch(f, hand)"]
+    assert ep.goal and touches
+    assert all(t.binding == (("f_hand_right", "hand_right"),) for t in touches), \
+        [(t.action_text, t.binding) for t in top]
+    composite = [t for t in top if t.action_text != "touch(f, hand)"]
+    assert composite[0].binding[1] == ("x_sat", "arm_left")  # tried first, and failed

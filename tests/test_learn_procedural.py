@@ -101,8 +101,9 @@ def test_cycle_through_gets_cheaper():
 def test_json_tree_predicts_as_the_fitted_tree(trained):
     d = json.loads(json.dumps(trained.to_json(), allow_nan=False))
     a = d["actions"][REACH.text]
-    X = np.array(a["data"]["x"], dtype=float)
-    y = 2 * np.array(a["data"]["binding"]) + np.array(a["data"]["success"], dtype=int)
+    ok = np.array(a["data"]["success"], dtype=bool)
+    X = np.array(a["data"]["x"], dtype=float)[ok]
+    y = np.array(a["data"]["binding"])[ok]  # the tree is fitted on the successes
     clf = DecisionTreeClassifier(criterion="entropy", random_state=d["seed"]).fit(X, y)
     P = np.random.default_rng(0).uniform([0.2, -0.6, 0.7, -0.3, -0.3, -0.1, 0.0],
                                          [0.7, 0.6, 0.9, 0.3, 0.3, 0.1, 0.02], size=(2000, 7))
@@ -195,18 +196,21 @@ def test_fit_refits_only_with_new_outcomes(trained):
     assert p.models[REACH.text].tree is not tree and p.pending == 0
 
 
-def test_failures_alone_split_off_a_context():
-    """Only failures of the one-hand reaches on large balls: the tree still cuts them off, so
-    the untried two-handed reach ranks first there (and the one-handed stay first elsewhere)."""
+def test_what_cycle_through_finds_gets_its_own_cell():
+    """Large balls: the one-hand reaches failed and the two-handed one, tried next in the same
+    episode, worked: the tree cuts that context off, so the two-handed reach ranks first there
+    (and the left one stays first on a small ball on the left)."""
     p = policy(4)
     small = {"position": [0.5, -0.3, 0.8], "velocity": [0, 0, 0], "volume": [1.5e-4]}
     large = {"position": [0.5, 0.0, 0.8], "velocity": [0, 0, 0], "volume": [1.0e-2]}
     left = {"reach.sensor": "x_sat", "reach.effector": "arm_left"}
     right = {"reach.sensor": "x_sat", "reach.effector": "arm_right"}
+    both = {"reach.sensor": "x_sat", "reach.effector": "arm_both"}
     for _ in range(5):
         p.record(REACH.text, small, left, True)
         p.record(REACH.text, large, left, False)
         p.record(REACH.text, large, right, False)
+        p.record(REACH.text, large, both, True)
     p.fit()
     assert p.rank(REACH.text, large)[0]["reach.effector"] == "arm_both"
     assert p.rank(REACH.text, small)[0]["reach.effector"] == "arm_left"
@@ -277,7 +281,7 @@ def forgeries():
         (lambda d: d["actions"][k]["data"]["success"].pop(), "success: must have"),
         (lambda d: d["actions"][k].update(fitted=10_000), "fitted"),
         (lambda d: d["actions"][k].update(tree=None), "a tree exists exactly when"),
-        (lambda d: d["actions"][k]["tree"]["classes"].__setitem__(-1, 99), "outcome) classes"),
+        (lambda d: d["actions"][k]["tree"]["classes"].__setitem__(-1, 99), "into its bindings"),
         (lambda d: d["actions"][k]["tree"]["columns"].pop(), "columns"),
         (lambda d: d["actions"][k]["bindings"][0].__setitem__(1, "head"), "cannot take"),
         (lambda d: d["actions"][k]["bindings"].append(["x_sat", "arm_left"]), "appears twice"),

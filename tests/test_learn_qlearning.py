@@ -195,3 +195,12 @@ def test_update_moves_toward_the_target(q0, r, nxt, alpha, gamma, terminal):
     target = r + (0.0 if terminal else gamma * max(nxt, 0.0))
     q.update(("s",), 0, r, ("t",), terminal)
     assert abs(q.value(("s",), 0) - target) == pytest.approx((1 - alpha) * abs(q0 - target), abs=1e-9)
+
+
+def test_the_running_action_wins_ties_after_the_start_policy():
+    t = QTable(3, 0.5, 0.9, 0.0, np.random.default_rng(0))
+    assert {t.choose(("X",), running=2) for _ in range(20)} == {2}
+    t.update(("X",), 0, 1.0, ("1",), True)
+    assert t.choose(("X",), running=2) == 0  # a better value is not a tie
+    picks = {t.choose(("Y",)) for _ in range(40)}
+    assert picks == {0, 1, 2}  # no running action: the seeded coin

@@ -27,16 +27,39 @@ def new_table(program: ProgramDef, rng: np.random.Generator) -> QTable:
 
 class QPolicy:
     """Chooses epsilon-greedily (``explore``) or greedily; learns from every transition of its
-    program when ``learning``."""
+    program when ``learning``.
+
+    Among actions of equal value the running one (the last this run of the program took) is
+    kept: an action is continued until something tells it apart. So where the values do not
+    yet distinguish ``touch`` from ``touch <| reach`` in (X, 0, 0), the ``touch <| reach`` that
+    made the contact keeps running (the paper's Fig. 4), instead of a coin deciding."""
 
     def __init__(self, table: QTable, *, explore: bool = True, learning: bool = True):
         self.table = table
         self.explore = explore
         self.learning = learning
+        self.running: int | None = None
+
+    def begin(self, program: ProgramDef) -> None:
+        self.running = None
 
     def choose(self, program: ProgramDef, state: State) -> int | None:
-        return self.table.choose(state, explore=self.explore)
+        return self.table.choose(state, explore=self.explore, running=self.running)
+
+    def judge(self, t: Transition, by_predicates: bool | None) -> bool | None:
+        """The declared transition is the one toward value: a step that earned reward, or moved
+        to a state the table values higher than the one it left, made it; one that moved to a
+        state valued no higher (a reach converging short of contact, contact lost, nothing
+        changed) did not. While the table values neither state, it cannot tell: no opinion."""
+        if t.reward > 0.0:
+            return True
+        before = float(self.table.values(t.state).max())
+        after = 0.0 if t.terminal else float(self.table.values(t.next_state).max())
+        if before <= 0.0 and after <= 0.0:
+            return None
+        return after > before
 
     def observe(self, t: Transition) -> None:
+        self.running = t.action
         if self.learning:
             self.table.update(t.state, t.action, t.reward, t.next_state, t.terminal)

@@ -5,10 +5,10 @@ over its compatible bindings omega (:mod:`cbl.learn.bindings`) and the context c
 (:mod:`cbl.learn.features`):
 
 - a decision tree (scikit-learn, ``criterion="entropy"`` as the paper's C4.5) is fitted to
-  every outcome, context -> (binding, made the declared transition or not). Its cells are the
-  paper's Fig. 8 (``volume > 0.004: arm_both``). Failures shape the cells too: where only
-  failures of one hand were seen (a large ball), the tree splits them off from the contexts
-  where that hand succeeds, so the untried two-handed binding ranks first there;
+  the successes, context -> the binding that made the declared transition. Its cells are the
+  paper's Fig. 8 (``volume > 0.004: arm_both``). Failures teach through the counts below and
+  through cycle-through: a context where one hand fails has the other options tried in the
+  same episode, so the binding that works there is recorded, in the context of the choice;
 - within the cell of context f, every recorded outcome of omega (successes and failures) is
   counted, and Pr(success | omega, f) is Laplace's (s + 1) / (s + f + 2), 1/2 untried
   (:mod:`cbl.learn.success`).
@@ -166,8 +166,8 @@ class ProceduralPolicy:
         if self.seed is None:  # drawn once, so every refit (also after loading) repeats
             self.seed = int(self.rng.integers(2**31 - 1))
         clf = DecisionTreeClassifier(criterion="entropy", random_state=self.seed, **self.params)
-        y = 2 * np.array(m.binding) + np.array(m.success, dtype=int)  # (binding, outcome)
-        clf.fit(np.array(m.x), y)
+        ok = np.array(m.success, dtype=bool)
+        clf.fit(np.array(m.x)[ok], np.array(m.binding)[ok])  # context -> the binding that worked
         return export_tree(clf, self.encoder.columns)
 
     def describe(self, action_key: str) -> str:

@@ -116,9 +116,9 @@ def _model_from_json(a: Any, n_cols: int, where: str) -> ActionModel:
     if tree is not None:
         ct = compile_tree(tree, f"{where}.tree")
         if len(ct.columns) != n_cols or not all(
-                isinstance(v, int) and not isinstance(v, bool) and 0 <= v < 2 * n for v in ct.classes):
+                isinstance(v, int) and not isinstance(v, bool) and 0 <= v < n for v in ct.classes):
             raise jc.fail(f"{where}.tree",
-                          "must classify the policy's columns into (binding, outcome) classes")
+                          f"must classify the policy's columns into its bindings 0..{n - 1}")
     return ActionModel(c, x, binding, success, tree, fitted)
 
 

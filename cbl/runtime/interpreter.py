@@ -11,7 +11,7 @@ and binder protocols; none of them can change the loop.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Collection, Iterable, Mapping
+from typing import Callable, Collection, Iterable, Mapping
 
 import numpy as np
 
@@ -32,7 +32,7 @@ from cbl.runtime.observer import Observer, Observers, PrimitiveSample, TickView
 from cbl.runtime.params import RunParams
 from cbl.runtime.plant import Plant
 from cbl.runtime.policy import DeclarativePolicy, RulePolicy
-from cbl.runtime.predicates import CONVERGED, UNDEFINED, UNKNOWN, Predicate
+from cbl.runtime.predicates import CONVERGED, MOVING, UNDEFINED, UNKNOWN, Predicate
 from cbl.runtime.results import Binding, EpisodeResult, ProgramResult, State, Transition
 
 
@@ -49,6 +49,7 @@ class _Cycle:
     pending: bool = False
     succeeded: bool = False
     context: dict[str, object] | None = None  # the context the current binding is judged in
+    action: ControllerAction | None = None
 
 
 class _Run:
@@ -132,6 +133,7 @@ class Interpreter:
         self._primitives: dict[str, Primitive] = {}
         self._composites: dict[tuple[str, Binding], Composite] = {}
         self._cycles: dict[str, _Cycle] = {}
+        self._had_reference: set[str] = set()  # controllers that have had a reference this episode
         self._rewards: dict[str, RewardFunction] = {}
         self._compatible: dict[tuple[str, frozenset[str] | None], list[Binding]] = {}
         self._stack: list[_Run] = []
@@ -168,6 +170,7 @@ class Interpreter:
         self.only = frozenset(only) if only else None
         self._predicates.clear()
         self._cycles.clear()
+        self._had_reference.clear()
         self._transitions = []
         self.ticks = 0
         self._stop = False
@@ -207,6 +210,7 @@ class Interpreter:
         start_ticks = self.ticks
         limit = program.limit or self.params.default_limit
         state = run.state()
+        policy.begin(program)
         self.observers.on_program_start(name, depth, state)
         outcome = "limit"
         try:
@@ -223,7 +227,7 @@ class Interpreter:
                 if action is None:
                     outcome = "no-match"
                     break
-                t = self._step(run, action, state)
+                t = self._step(run, action, state, policy)
                 policy.observe(t)
                 state = t.next_state
         finally:
@@ -234,7 +238,7 @@ class Interpreter:
         self.observers.on_program_end(result, depth)
         return result
 
-    def _step(self, run: _Run, index: int, state: State) -> Transition:
+    def _step(self, run: _Run, index: int, state: State, policy: DeclarativePolicy) -> Transition:
         program = run.program
         action = program.actions[index]
         t0 = self.ticks
@@ -245,16 +249,17 @@ class Interpreter:
             run.finished_sub(action.program, sub.predicate)
             reason = "program" if not self.plant.status() else "plant"
         else:
-            binding = self._bind(action)
+            binding = self._bind(run, action)
             run.bind(action, binding)
             self.observers.on_action_start(program.name, run.depth, state, action.text, binding)
             reason = self._run_controller(run, action, binding, state)
-            self._judge(action, binding, reason)
         next_state = run.state()
         reward = self._reward_of(program)(state, next_state)
         terminal = any(g.matches(next_state) for g in program.goals) or reason == "plant"
         t = Transition(program.name, run.depth, state, index, action.text, binding, next_state,
                        float(reward), self.ticks - t0, float(self.plant.time), terminal, reason)
+        if isinstance(action, ControllerAction):
+            self._judge(action, binding, reason, lambda by_predicates: policy.judge(t, by_predicates))
         self._transitions.append(t)
         self.observers.on_transition(t)
         return t
@@ -384,7 +389,15 @@ class Interpreter:
 
     # --- procedural binding and cycle-through ----------------------------------------------
 
-    def _bind(self, action: ControllerAction) -> Binding:
+    def _bind(self, run: _Run, action: ControllerAction) -> Binding:
+        """The resources for ``action`` now.
+
+        A controller the program's state shows engaged (its predicate ``0`` or ``1``: it has a
+        reference) is kept: in state (X, 0, 0) reached by ``touch <| reach`` with the right
+        hand, ``touch`` means that touch, the one whose predicate the state reports, not a
+        touch with another hand. Within that, a binding under test keeps running; one that
+        failed is not tried again this episode until every option has failed (the paper's
+        cycle-through); otherwise the binder's ranking (psi) decides."""
         compatible = self._compatible.get((action.text, self.only))
         if compatible is None:
             compatible = compatible_bindings(action, self.checked.robot, self.only)
@@ -394,8 +407,9 @@ class Interpreter:
                                   + (f" within only {sorted(self.only)}" if self.only else ""))
         if len(compatible) == 1:
             return compatible[0]
-        cyc = self._cycles.setdefault(action.text, _Cycle())
-        if cyc.current is not None and (cyc.pending or cyc.succeeded):
+        cyc = self._cycles.setdefault(action.text, _Cycle(action=action))
+        if cyc.current is not None and (cyc.pending or cyc.succeeded) \
+                and self._keeps_engaged(run, action, cyc.current):
             return cyc.current
         ranking = [b for b in self.binder.rank(action, self.plant.context(), self.only) if b in compatible]
         ranking = ranking or compatible
@@ -403,37 +417,94 @@ class Interpreter:
         if not fresh:  # every option failed this episode: cycle again from the best
             cyc.failed.clear()
             fresh = ranking
-        cyc.current = fresh[0]
+        keeping = [b for b in fresh if self._keeps_engaged(run, action, b)]
+        cyc.current = (keeping or fresh)[0]
         cyc.pending = False
-        cyc.context = None
+        cyc.succeeded = False
         return cyc.current
 
-    def _judge(self, action: ControllerAction, binding: Binding, reason: str) -> None:
-        """After a step of ``action``: did its binding make its primitives converge?
+    def _keeps_engaged(self, run: _Run, action: ControllerAction, binding: Binding) -> bool:
+        """Does ``binding`` bind every primitive whose potential the state shows engaged (its
+        current controller at ``0`` or ``1``) to that same controller?"""
+        for p, (s, e) in zip(action.primitives, binding):
+            key = run.current.get(p.potential)
+            if key is None or key == controller_key(p.potential, s, e):
+                continue
+            pred = self._predicates.get(key)
+            if pred is not None and pred.symbol in (MOVING, CONVERGED):
+                return False
+        return True
 
-        The outcome is recorded with the context seen when the binding first had a reference
-        (the object as it was when the choice was put to the test, not where a wrong choice
-        may have pushed it). A binding that has had no reference at all is not judged: it is
-        let go, so the next choice is ranked again with what is perceived by then."""
-        cyc = self._cycles.get(action.text)
-        if cyc is None or cyc.current != binding or cyc.succeeded:
+    def _judge(self, action: ControllerAction, binding: Binding, reason: str,
+               verdict: Callable[[bool | None], bool | None] | None = None) -> None:
+        """After a step of ``action``: did its binding make the declared transition?
+
+        By the predicates: yes when all its primitives are at ``1``; no when they settle (or
+        the budget ends) short of that. The program's policy has the last word (``verdict``): a
+        learned one judges by its values whether the step went where it should, and has no
+        opinion while its values cannot tell (the paper's concurrent learner, who "does not
+        know if this is due to having a poor declarative or poor procedural policy"), which
+        leaves the binding in place. A binding also fails when one of its controllers loses
+        the reference it had (contact made, then lost: the hand pushed the object away),
+        which fails every binding in progress that uses that controller.
+
+        The outcome is recorded with the context seen when the action's first binding of the
+        episode had a reference (the object as it was when the choice was put to the test,
+        not where a wrong choice may have pushed it): every option tried in that episode is
+        an answer to the same question. A binding that has had no reference at all is not
+        judged: it is let go, so the next choice is ranked again with what is perceived by
+        then."""
+        keys = [controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, binding)]
+        symbols = [self._predicates[k].symbol for k in keys]
+        lost = {k for k, x in zip(keys, symbols) if x == UNDEFINED and k in self._had_reference}
+        self._had_reference.update(k for k, p in self._predicates.items()
+                                   if p.symbol in (MOVING, CONVERGED))
+        if lost:
+            self._fail_using(lost)
             return
-        symbols = [self._predicates[controller_key(p.potential, s, e)].symbol
-                   for p, (s, e) in zip(action.primitives, binding)]
+        cyc = self._cycles.get(action.text)
+        if cyc is None or cyc.current != binding:
+            return
         if cyc.context is None:
             if all(x in (UNDEFINED, UNKNOWN) for x in symbols) and reason != "budget":
                 cyc.current, cyc.pending = None, False
                 return
             cyc.context = dict(self.plant.context())
         if all(x == CONVERGED for x in symbols):
+            by_predicates: bool | None = True
+        elif reason in ("settled", "budget"):
+            by_predicates = False
+        else:
+            by_predicates = None
+        ok = verdict(by_predicates) if verdict is not None else by_predicates
+        if ok is True and not cyc.succeeded:
             cyc.succeeded, cyc.pending = True, False
             self.binder.record(action, cyc.context, binding, True)
-        elif reason in ("settled", "budget"):
-            cyc.failed.add(binding)
-            cyc.pending = False
-            self.binder.record(action, cyc.context, binding, False)
-        else:
+        elif ok is False:
+            cyc.succeeded = False
+            self._fail(cyc)
+            if by_predicates is False:
+                self._fail_using({k for k, x in zip(keys, symbols) if x != CONVERGED})
+        elif ok is None and not cyc.succeeded:
             cyc.pending = True
+
+    def _fail(self, cyc: _Cycle) -> None:
+        cyc.failed.add(cyc.current)
+        cyc.pending = False
+        context = cyc.context if cyc.context is not None else dict(self.plant.context())
+        self.binder.record(cyc.action, context, cyc.current, False)
+
+    def _fail_using(self, lost: set[str]) -> None:
+        """Every binding in progress this episode that runs one of the ``lost`` controllers has
+        failed: touch with the right hand failing fails ``touch <| reach`` with the right arm and
+        hand and ``touch`` with the right hand, wherever they are in progress."""
+        for cyc in self._cycles.values():
+            if cyc.current is None or cyc.succeeded or cyc.current in cyc.failed:
+                continue
+            keys = {controller_key(p.potential, s, e)
+                    for p, (s, e) in zip(cyc.action.primitives, cyc.current)}
+            if keys & lost:
+                self._fail(cyc)
 
     def _judge_pending(self) -> None:
         """At the end of an episode, a binding still in progress is judged by its predicates."""
