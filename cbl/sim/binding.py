@@ -8,7 +8,7 @@ CblResourceError naming ``robot.toml``, the key and the nearest names in the mod
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Mapping
 
 import mujoco
@@ -43,6 +43,9 @@ class EffectorBinding:
     name: str
     motors: np.ndarray  # ascending indices into the motor vector
     sites: tuple[int, ...]  # control points, stacked in this order as the x quantity
+    # the pre-shape: motors (indices into the motor vector) commanded to these angles when a
+    # controller first drives this effector in an episode (a two-handed reach opens both hands)
+    preshape: tuple[np.ndarray, np.ndarray] | None = None
 
 
 @dataclass(frozen=True)
@@ -184,7 +187,32 @@ class Binder:
         for e, d in self.robot.effectors.items():
             if e not in out:
                 out[e] = self.union(e, out)
+        for e, d in self.robot.effectors.items():
+            shape = self.preshape(e, t.table(d.plant, "mujoco", f"effectors.{e}.mujoco"), motors)
+            if shape is not None:
+                out[e] = replace(out[e], preshape=shape)
         return motors, {e: out[e] for e in self.robot.effectors}
+
+    def preshape(self, e: str, mj: Mapping[str, Any],
+                 motors: Motors) -> tuple[np.ndarray, np.ndarray] | None:
+        """``preshape = { joint = angle, ... }``: motor joints (of any effector) and the angles
+        they are commanded to when ``e`` is first driven in an episode."""
+        key = f"effectors.{e}.mujoco.preshape"
+        table = self.t.table(mj, "preshape", key, required=False)
+        if not table:
+            return None
+        ix, val = [], []
+        for j, v in table.items():
+            if j not in motors.joints:
+                raise self.t.fail(key, f"'{j}' is not a motor joint{did_you_mean(j, list(motors.joints))}")
+            k = motors.joints.index(j)
+            a = self.t.number(table, j, f"{key}.{j}")
+            if not motors.lower[k] <= a <= motors.upper[k]:
+                raise self.t.fail(f"{key}.{j}", f"{a:g} is outside the joint's range "
+                                                f"{motors.lower[k]:g}..{motors.upper[k]:g}")
+            ix.append(k)
+            val.append(a)
+        return np.array(ix, dtype=np.intp), np.array(val)
 
     def servos(self, names: list[str], jid: np.ndarray,
                also: dict[int, list[int]]) -> tuple[np.ndarray, np.ndarray]:

@@ -41,6 +41,10 @@ class Commands:
         """The measured motor configuration (a buffer of this object)."""
         return np.take(d.qpos, self.m.qadr, out=self._meas)
 
+    def preset(self, indices: np.ndarray, q: np.ndarray) -> None:
+        """Command these motors to ``q`` outright (a pre-shape): the servos take them there."""
+        self.q[indices] = np.clip(q, self.m.lower[indices], self.m.upper[indices])
+
     def add(self, indices: np.ndarray, dq: np.ndarray) -> None:
         self.pending[indices] += dq
 

@@ -128,6 +128,8 @@ class MujocoPlant:
         return None
 
     def apply(self, indices: np.ndarray, dq: np.ndarray) -> None:
+        if self._unshaped:
+            self._preshape(indices)
         self.commands.add(indices, dq)
 
     def step(self) -> None:
@@ -166,6 +168,7 @@ class MujocoPlant:
         place(m, d, self.b.objects, pres, self.b.signs)
         mujoco.mj_forward(m, d)
         self.commands.reset(d)
+        self._unshaped = list(self._preshapes)
         self.health.reset()
         self.object_model.reset()
         self._noise = np.random.default_rng([self.seed, seed])
@@ -213,6 +216,15 @@ class MujocoPlant:
                 self.object_model.record(-k * dt, self.b.signs * p.x, p.radius)
         d.qpos[ob.qadr:ob.qadr + 3] = start
         mujoco.mj_forward(m, d)
+
+    def _preshape(self, indices: np.ndarray) -> None:
+        """An effector with a pre-shape, driven for the first time this episode: command the
+        pre-shape (``indices``, one controller's motors, include all of the effector's)."""
+        for item in list(self._unshaped):
+            motors, ix, val = item
+            if indices.size >= motors.size and np.isin(motors, indices).all():
+                self.commands.preset(ix, val)
+                self._unshaped.remove(item)
 
     def _remember(self, p: Percept) -> None:
         x = None if p.x is None else self.b.signs * p.x
@@ -270,6 +282,9 @@ class MujocoPlant:
         self._x_stamp: dict[str, int] = {}
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
         self._constant_jac = self._constant_jacobians()
+        self._preshapes = [(eb.motors, *eb.preshape) for eb in self.b.effectors.values()
+                           if eb.preshape is not None]
+        self._unshaped: list = []
         self._tick = 0
         self._percept_tick = -1
         self._percept = Percept(None, None, None, math.nan)

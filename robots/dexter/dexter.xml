@@ -35,6 +35,7 @@
     </default>
     <default class="world">
       <geom contype="1" conaffinity="3" condim="3"/>
+      <default class="table"><geom priority="2" friction="0.2 0.005 0.0001"/></default>
     </default>
   </default>
 
@@ -48,8 +49,11 @@
     <light name="top" pos="0.3 0 3" dir="0 0 -1" diffuse="0.8 0.8 0.8"/>
     <light name="front" pos="2 0 2" dir="-1 0 -0.6" diffuse="0.4 0.4 0.4"/>
     <geom name="floor" class="world" type="plane" size="3 3 0.1" material="floor"/>
-    <body name="table" childclass="world" pos="0.65 0 0">
+    <body name="table" childclass="table" pos="0.65 0 0">
       <geom name="table_top" type="box" size="0.35 0.7 0.02" pos="0 0 0.58" material="wood"/>
+      <geom name="rail_left" type="box" size="0.35 0.01 0.03" pos="0 0.69 0.63" material="wood"/>
+      <geom name="rail_right" type="box" size="0.35 0.01 0.03" pos="0 -0.69 0.63" material="wood"/>
+      <geom name="rail_far" type="box" size="0.01 0.68 0.03" pos="0.34 0 0.63" material="wood"/>
       <geom name="table_leg" type="box" size="0.05 0.05 0.27999999999999997" pos="0 0 0.27999999999999997" material="wood"/>
     </body>
 
@@ -232,11 +236,11 @@
       <geom name="stand" class="world" type="cylinder" size="0.03 0.0325" rgba="0.5 0.5 0.55 1"/>
     </body>
     <body name="backstop" mocap="true" pos="-3 3.3 0.8">
-      <geom name="backstop" class="world" type="box" size="0.02 0.04 0.04" rgba="0.5 0.5 0.55 1"/>
+      <geom name="backstop" class="world" type="box" size="0.02 0.04 0.04" rgba="0.5 0.5 0.55 1" priority="2" friction="0.02 0.005 0.0001"/>
     </body>
     <body name="large_ball" pos="-3 3 0.795" childclass="world">
       <freejoint name="large_ball"/>
-      <geom name="large_ball" type="sphere" size="0.13" mass="2.0" rgba="0.95 0.35 0.02 1" condim="4" friction="1 0.01 0.001"/>
+      <geom name="large_ball" type="sphere" size="0.13" mass="2.0" rgba="0.95 0.35 0.02 1" condim="4" priority="1" friction="0.7 0.01 0.001"/>
       <site name="large_ball" type="sphere" size="0.001"/>
     </body>
   </worldbody>
