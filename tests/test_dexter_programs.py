@@ -29,26 +29,27 @@ def plant(by_hand):
 
 
 class Forces(Observer):
-    """The touching hand's fingertip forces over the last ticks of the episode."""
+    """The touching hand's fingertip forces over the last ticks of the episode (the first of
+    ``sensors`` in contact)."""
 
     tick_every = 1
 
-    def __init__(self, plant):
-        self.plant, self.last = plant, []
+    def __init__(self, plant, sensors=("f_hand_left", "f_hand_right", "f_hand_both")):
+        self.plant, self.sensors, self.last = plant, sensors, []
 
     def on_episode_start(self, *a):
         self.last = []
 
     def on_tick(self, view):
-        for hand in ("f_hand_left", "f_hand_right", "f_hand_both"):
+        for hand in self.sensors:
             f = self.plant.signal(hand)
             if f is not None:
                 self.last = (self.last + [(hand, np.array(f))])[-10:]
                 return
 
 
-def run(checked, plant, program, scene, seed):
-    forces = Forces(plant)
+def run(checked, plant, program, scene, seed, sensors=("f_hand_left", "f_hand_right", "f_hand_both")):
+    forces = Forces(plant, sensors)
     interp = Interpreter(checked, plant, observers=[forces], params=run_params("mujoco", checked.robot))
     ep = interp.run_episode(program, scene=scene, seed=seed)
     return ep, forces
@@ -121,3 +122,50 @@ program under { actions { touch(f_hand_left, hand_left) <| reach(x_sat, arm_left
 
     alone, under = ticks_to_half("alone"), ticks_to_half("under")
     assert alone > 0 and abs(alone - under) <= max(3, 0.1 * alone), (alone, under)
+
+
+HANDS = {"left": ("f_hand_left", "hand_left", "arm_left"), "right": ("f_hand_right", "hand_right", "arm_right"),
+         "both": ("f_hand_both", "hand_both", "arm_both")}
+
+
+@pytest.fixture(scope="module")
+def fixed_hands():
+    """touch <| reach with one fixed binding per program: the large ball's physics, per hand."""
+    from cbl.lang.load import check_text
+
+    src = ["robot dexter", "potential reach : x -> theta = quadratic()",
+           "potential touch : f -> theta = quadratic(reference = 2.0)"]
+    for name, (f, h, a) in HANDS.items():
+        act = f"touch({f}, {h}) <| reach(x_sat, {a})"
+        src.append(f"program {name} {{ actions {{ {act} }} state (reach, touch) "
+                   f"policy {{ (_, _) => {act} }} goal (_, 1) limit 20 }}")
+    return check_text("\n".join(src) + "\n", "<large>", base_dir=PROGRAMS)
+
+
+def ball_moved(plant) -> float:
+    ob = plant.b.objects["large_ball"]
+    return float(np.linalg.norm(plant.b.signs * plant.data.xpos[ob.body] - plant.presentation.position))
+
+
+def test_two_hands_touch_the_large_ball_at_2_newtons_on_every_fingertip(fixed_hands, plant):
+    ok = 0
+    for seed in range(3):
+        ep, forces = run(fixed_hands, plant, "both", "large_center", seed, sensors=("f_hand_both",))
+        assert plant.context()["scale"] == "large"
+        states = [t.next_state for t in ep.top_transitions]
+        assert states[0] == ("0", "-")  # reaching, no contact yet (Fig. 4)
+        if ep.goal and forces.last:
+            f = forces.last[-1][1]
+            assert f.size == 6 and ball_moved(plant) < 0.05, (seed, f)  # two hands keep it
+            ok += bool(np.all(np.abs(f - 2.0) < 0.5))
+    assert ok >= 2, ok
+
+
+@pytest.mark.parametrize("hand", ["left", "right"])
+def test_one_hand_cannot_hold_the_large_ball(fixed_hands, plant, hand):
+    """The ball leaves a single hand (off its stand, across the table to the rail): no goal."""
+    missed = 0
+    for seed in range(3):
+        ep, _ = run(fixed_hands, plant, hand, "large_center", seed, sensors=(HANDS[hand][0],))
+        missed += (not ep.goal) and ball_moved(plant) > 0.2
+    assert missed >= 2, (hand, missed)

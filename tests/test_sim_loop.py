@@ -113,6 +113,6 @@ def test_the_wrong_hand_never_touches(plant, scene, arm):
 def test_one_hand_pushes_the_large_ball_off_two_hands_keep_it(plant):
     one = reach_touch(plant, "large_center", 1, "arm_left", ticks=600)
     two = reach_touch(plant, "large_center", 1, "arm_both", ticks=600)
-    assert one["moved"] > 0.5  # off its stand and away
+    assert one["moved"] > 0.3  # off its stand and across the table to its rail (0.4-0.6 m)
     assert two["moved"] < 0.05
     assert one["held"] < 0.3

@@ -128,7 +128,7 @@ class MujocoPlant:
         return None
 
     def apply(self, indices: np.ndarray, dq: np.ndarray) -> None:
-        if self._unshaped:
+        if self._preshapes:
             self._preshape(indices)
         self.commands.add(indices, dq)
 
@@ -168,7 +168,8 @@ class MujocoPlant:
         place(m, d, self.b.objects, pres, self.b.signs)
         mujoco.mj_forward(m, d)
         self.commands.reset(d)
-        self._unshaped = list(self._preshapes)
+        for shape in self._preshapes:
+            shape.reset(self.commands)
         self.health.reset()
         self.object_model.reset()
         self._noise = np.random.default_rng([self.seed, seed])
@@ -218,13 +219,9 @@ class MujocoPlant:
         mujoco.mj_forward(m, d)
 
     def _preshape(self, indices: np.ndarray) -> None:
-        """An effector with a pre-shape, driven for the first time this episode: command the
-        pre-shape (``indices``, one controller's motors, include all of the effector's)."""
-        for item in list(self._unshaped):
-            motors, ix, val = item
-            if indices.size >= motors.size and np.isin(motors, indices).all():
-                self.commands.preset(ix, val)
-                self._unshaped.remove(item)
+        """Pre-shapes follow the effector driven (``indices``: one controller's motors)."""
+        for shape in self._preshapes:
+            shape.drive(self.commands, indices)
 
     def _remember(self, p: Percept) -> None:
         x = None if p.x is None else self.b.signs * p.x
@@ -282,9 +279,8 @@ class MujocoPlant:
         self._x_stamp: dict[str, int] = {}
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
         self._constant_jac = self._constant_jacobians()
-        self._preshapes = [(eb.motors, *eb.preshape) for eb in self.b.effectors.values()
-                           if eb.preshape is not None]
-        self._unshaped: list = []
+        self._preshapes = [Preshape(self.n_motor, eb.motors, *eb.preshape)
+                           for eb in self.b.effectors.values() if eb.preshape is not None]
         self._tick = 0
         self._percept_tick = -1
         self._percept = Percept(None, None, None, math.nan)
@@ -310,6 +306,32 @@ class MujocoPlant:
                 if J.any():
                     out[(s, e)] = J
         return out
+
+
+class Preshape:
+    """An effector's pre-shape: its motors ``ix`` go to ``q`` when a controller drives all of
+    the effector's motors, and back to their home command when one drives only some of them
+    (a one-arm reach after a two-armed one gets its hand's home shape back)."""
+
+    def __init__(self, n_motor: int, motors: np.ndarray, ix: np.ndarray, q: np.ndarray):
+        self.mask = np.zeros(n_motor, dtype=bool)
+        self.mask[motors] = True
+        self.n, self.ix, self.q = motors.size, ix, q
+        self.home = np.zeros(ix.size)
+        self.on = False
+
+    def reset(self, commands: Commands) -> None:
+        self.home[:] = commands.q[self.ix]
+        self.on = False
+
+    def drive(self, commands: Commands, indices: np.ndarray) -> None:
+        hit = int(np.count_nonzero(self.mask[indices]))
+        if hit == self.n and not self.on:
+            commands.preset(self.ix, self.q)
+            self.on = True
+        elif 0 < hit < self.n and self.on:
+            commands.preset(self.ix, self.home)
+            self.on = False
 
 
 def _substeps(physics_hz: float, control_hz: float) -> int:
