@@ -43,8 +43,8 @@ class EffectorBinding:
     name: str
     motors: np.ndarray  # ascending indices into the motor vector
     sites: tuple[int, ...]  # control points, stacked in this order as the x quantity
-    # the pre-shape: motors (indices into the motor vector) commanded to these angles when a
-    # controller first drives this effector in an episode (a two-handed reach opens both hands)
+    # the pre-shape: motors (indices into the motor vector) commanded to these angles while a
+    # controller drives this whole effector (a two-handed reach opens both hands); cbl.sim.plant
     preshape: tuple[np.ndarray, np.ndarray] | None = None
 
 
@@ -196,7 +196,7 @@ class Binder:
     def preshape(self, e: str, mj: Mapping[str, Any],
                  motors: Motors) -> tuple[np.ndarray, np.ndarray] | None:
         """``preshape = { joint = angle, ... }``: motor joints (of any effector) and the angles
-        they are commanded to when ``e`` is first driven in an episode."""
+        they are commanded to while ``e`` is driven."""
         key = f"effectors.{e}.mujoco.preshape"
         table = self.t.table(mj, "preshape", key, required=False)
         if not table:
