@@ -128,6 +128,8 @@ class MujocoPlant:
         return None
 
     def apply(self, indices: np.ndarray, dq: np.ndarray) -> None:
+        if self._preshapes:
+            self._preshape(indices)
         self.commands.add(indices, dq)
 
     def step(self) -> None:
@@ -166,6 +168,8 @@ class MujocoPlant:
         place(m, d, self.b.objects, pres, self.b.signs)
         mujoco.mj_forward(m, d)
         self.commands.reset(d)
+        for shape in self._preshapes:
+            shape.reset(self.commands)
         self.health.reset()
         self.object_model.reset()
         self._noise = np.random.default_rng([self.seed, seed])
@@ -213,6 +217,11 @@ class MujocoPlant:
                 self.object_model.record(-k * dt, self.b.signs * p.x, p.radius)
         d.qpos[ob.qadr:ob.qadr + 3] = start
         mujoco.mj_forward(m, d)
+
+    def _preshape(self, indices: np.ndarray) -> None:
+        """Pre-shapes follow the effector driven (``indices``: one controller's motors)."""
+        for shape in self._preshapes:
+            shape.drive(self.commands, indices)
 
     def _remember(self, p: Percept) -> None:
         x = None if p.x is None else self.b.signs * p.x
@@ -270,6 +279,8 @@ class MujocoPlant:
         self._x_stamp: dict[str, int] = {}
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
         self._constant_jac = self._constant_jacobians()
+        self._preshapes = [Preshape(self.n_motor, eb.motors, *eb.preshape)
+                           for eb in self.b.effectors.values() if eb.preshape is not None]
         self._tick = 0
         self._percept_tick = -1
         self._percept = Percept(None, None, None, math.nan)
@@ -295,6 +306,32 @@ class MujocoPlant:
                 if J.any():
                     out[(s, e)] = J
         return out
+
+
+class Preshape:
+    """An effector's pre-shape: its motors ``ix`` go to ``q`` when a controller drives all of
+    the effector's motors, and back to their home command when one drives only some of them
+    (a one-arm reach after a two-armed one gets its hand's home shape back)."""
+
+    def __init__(self, n_motor: int, motors: np.ndarray, ix: np.ndarray, q: np.ndarray):
+        self.mask = np.zeros(n_motor, dtype=bool)
+        self.mask[motors] = True
+        self.n, self.ix, self.q = motors.size, ix, q
+        self.home = np.zeros(ix.size)
+        self.on = False
+
+    def reset(self, commands: Commands) -> None:
+        self.home[:] = commands.q[self.ix]
+        self.on = False
+
+    def drive(self, commands: Commands, indices: np.ndarray) -> None:
+        hit = int(np.count_nonzero(self.mask[indices]))
+        if hit == self.n and not self.on:
+            commands.preset(self.ix, self.q)
+            self.on = True
+        elif 0 < hit < self.n and self.on:
+            commands.preset(self.ix, self.home)
+            self.on = False
 
 
 def _substeps(physics_hz: float, control_hz: float) -> int:
