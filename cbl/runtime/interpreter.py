@@ -36,6 +36,9 @@ from cbl.runtime.predicates import CONVERGED, MOVING, UNDEFINED, UNKNOWN, Predic
 from cbl.runtime.results import Binding, EpisodeResult, ProgramResult, State, Transition
 
 
+LOSSES_TO_FAIL = 3  # a binding that loses a reference it had this often in an episode has failed
+
+
 def controller_key(potential: str, sensor: str, effector: str) -> str:
     return f"{potential}({sensor}, {effector})"
 
@@ -50,6 +53,7 @@ class _Cycle:
     succeeded: bool = False
     context: dict[str, object] | None = None  # the context the current binding is judged in
     action: ControllerAction | None = None
+    losses: int = 0  # times the current binding lost a reference it had
 
 
 class _Run:
@@ -414,13 +418,16 @@ class Interpreter:
         ranking = [b for b in self.binder.rank(action, self.plant.context(), self.only) if b in compatible]
         ranking = ranking or compatible
         fresh = [b for b in ranking if b not in cyc.failed]
+        keeping: list[Binding] = []
         if not fresh:  # every option failed this episode: cycle again from the best
             cyc.failed.clear()
             fresh = ranking
-        keeping = [b for b in fresh if self._keeps_engaged(run, action, b)]
+        else:
+            keeping = [b for b in fresh if self._keeps_engaged(run, action, b)]
         cyc.current = (keeping or fresh)[0]
         cyc.pending = False
         cyc.succeeded = False
+        cyc.losses = 0
         return cyc.current
 
     def _keeps_engaged(self, run: _Run, action: ControllerAction, binding: Binding) -> bool:
@@ -460,10 +467,9 @@ class Interpreter:
         self._had_reference.update(k for k, p in self._predicates.items()
                                    if p.symbol in (MOVING, CONVERGED))
         if lost:
-            self._fail_using(lost)
-            return
+            self._fail_using(lost, losses=LOSSES_TO_FAIL)
         cyc = self._cycles.get(action.text)
-        if cyc is None or cyc.current != binding:
+        if cyc is None or cyc.current != binding or binding in cyc.failed:
             return
         if cyc.context is None:
             if all(x in (UNDEFINED, UNKNOWN) for x in symbols) and reason != "budget":
@@ -494,17 +500,22 @@ class Interpreter:
         context = cyc.context if cyc.context is not None else dict(self.plant.context())
         self.binder.record(cyc.action, context, cyc.current, False)
 
-    def _fail_using(self, lost: set[str]) -> None:
-        """Every binding in progress this episode that runs one of the ``lost`` controllers has
-        failed: touch with the right hand failing fails ``touch <| reach`` with the right arm and
-        hand and ``touch`` with the right hand, wherever they are in progress."""
+    def _fail_using(self, failed: set[str], *, losses: int = 0) -> None:
+        """Every binding in progress this episode that runs one of the ``failed`` controllers
+        has failed: touch with the right hand failing fails ``touch <| reach`` with the right arm
+        and hand and ``touch`` with the right hand, wherever they are in progress. With
+        ``losses``, a binding fails only at its ``losses``-th loss of a reference (contact
+        that bounces once is not a failure; contact lost again and again is)."""
         for cyc in self._cycles.values():
-            if cyc.current is None or cyc.succeeded or cyc.current in cyc.failed:
+            if cyc.current is None or cyc.current in cyc.failed:
                 continue
             keys = {controller_key(p.potential, s, e)
                     for p, (s, e) in zip(cyc.action.primitives, cyc.current)}
-            if keys & lost:
-                self._fail(cyc)
+            if keys & failed:
+                cyc.losses += 1
+                if cyc.losses >= losses:
+                    cyc.succeeded = False
+                    self._fail(cyc)
 
     def _judge_pending(self) -> None:
         """At the end of an episode, a binding still in progress is judged by its predicates."""
