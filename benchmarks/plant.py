@@ -1,27 +1,190 @@
-"""The MuJoCo plant's overhead over bare MuJoCo, and its real-time factor.
+"""A REACHTOUCH episode on the MuJoCo plant against the same physics alone, and its real-time factor.
 
-Prints, for the Dexter model at the given rates (defaults 500 Hz physics, 100 Hz control):
-- bare: us per control tick of ``mj_step(m, d, substeps)`` alone (the same model and state:
-  the left hand holding the small ball in front, so contacts are computed);
-- plant: us per control tick of what a controller tick does through the plant (the arm's x
-  quantity and Jacobian, x_sat, the hand's forces and their Jacobian, two applies) plus
-  ``plant.step()`` (commit, substeps, kinematics, health, the object model's sampling);
-- the ratio plant / bare (target <= 1.5) and the real-time factor (simulated s per wall s).
-Timing: many short chunks (20 ticks) of each, interleaved, and the fastest chunk of each kept:
-on a shared machine the other processes only ever slow a chunk down. Nothing is asserted.
+For each seed, ``reach_touch_by_hand`` (programs/reach_touch_by_hand.cbl, the paper's Fig. 4
+policy) runs one episode through the interpreter on Dexter (default: scene small_front, 500 Hz
+physics, 100 Hz control). Printed per episode:
 
-    python benchmarks/plant.py [--chunks N] [--physics-hz F] [--control-hz F]
+- ticks and mj_steps: control ticks, and the physics steps they ran;
+- episode: wall ms of ``run_episode`` (reset, controllers, predicates, interpreter, plant);
+- bare: wall ms of the same ``mj_step`` calls alone, replayed from the episode's first state
+  with the episode's recorded motor targets (and mocap holder positions) written before each
+  call, so the physics (contacts, solver iterations) is the very same; the replay must end in
+  the episode's final state, or the script says so;
+- the ratio episode / bare (target <= 1.5) and the real-time factor (simulated s per wall s);
+- a breakdown from one instrumented run (exclusive timers around the plant's protocol calls,
+  the controllers and the predicates): physics (mj_step), plant step (commit, kinematics,
+  health, object-model sampling), reset, sensing (x_sat triangulation, occlusion rays, forces,
+  Jacobians, context), control math (potentials, composition, predicates), and interpreter
+  (everything else: the loop, states, binding, rewards, observers' hooks, timer overhead).
+
+Then, for a fixed tick in contact (the left hand on the ball), the per-tick plant overhead: the
+signals and Jacobians that touch <| reach reads, two applies and ``plant.step()``, against
+``mj_step(m, d, substeps)`` from the same state.
+Timing: fastest of ``--repeats`` runs of each (the machine is shared: other processes only
+ever slow a run down). Nothing is asserted.
+
+    python benchmarks/plant.py [--seeds 0 1 2] [--scene small_front] [--repeats N]
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from collections import defaultdict
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 import cbl.sim
+from cbl.control.compose import Composite
+from cbl.lang.load import load_program
+from cbl.plants import run_params
+from cbl.runtime.interpreter import Interpreter
+from cbl.runtime.predicates import Predicate
+from cbl.sim.plant import MujocoPlant
+
+ROOT = Path(__file__).resolve().parents[1]
+PROGRAM = "reach_touch_by_hand"
+STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # qpos, qvel, act, warm start, ctrl, mocap, ...
+SENSING = ("signal", "signal_jacobian", "quantity", "context", "named_reference", "status",
+           "percept")
+CATEGORIES = ("physics", "plant step", "reset", "sensing", "control math", "interpreter")
+
+
+class Recording:
+    """Patches ``mujoco.mj_step`` for one episode: the state before the first call, then the
+    motor targets and mocap positions each call stepped with, and the steps it ran."""
+
+    def __init__(self) -> None:
+        self.first: np.ndarray | None = None
+        self.ctrl: list[np.ndarray] = []
+        self.mocap: list[np.ndarray] = []
+        self.nstep: list[int] = []
+
+    def __enter__(self) -> "Recording":
+        self._step = step = mujoco.mj_step
+
+        def recorded(m, d, nstep=1):
+            if self.first is None:
+                self.first = np.zeros(mujoco.mj_stateSize(m, STATE))
+                mujoco.mj_getState(m, d, self.first, STATE)
+            self.ctrl.append(d.ctrl.copy())
+            self.mocap.append(d.mocap_pos.copy())
+            self.nstep.append(nstep)
+            step(m, d, nstep)
+
+        mujoco.mj_step = recorded
+        return self
+
+    def __exit__(self, *exc) -> None:
+        mujoco.mj_step = self._step
+
+
+class Split:
+    """Exclusive wall time per category: a wrapped call's time minus its wrapped callees'."""
+
+    def __init__(self) -> None:
+        self.total: dict[str, float] = defaultdict(float)
+        self._stack: list[float] = []
+        self._undo: list[tuple[object, str, object]] = []
+
+    def wrap(self, owner: object, name: str, category: str) -> None:
+        fn = getattr(owner, name)
+        stack, total = self._stack, self.total
+
+        def timed(*a, **k):
+            stack.append(0.0)
+            t = time.perf_counter()
+            try:
+                return fn(*a, **k)
+            finally:
+                dt = time.perf_counter() - t
+                total[category] += dt - stack.pop()
+                if stack:
+                    stack[-1] += dt
+
+        self._undo.append((owner, name, fn))
+        setattr(owner, name, timed)
+
+    def undo(self) -> None:
+        for owner, name, fn in reversed(self._undo):
+            setattr(owner, name, fn)
+        self._undo.clear()
+
+
+def episode(checked, plant, scene: str, seed: int):
+    interp = Interpreter(checked, plant, params=run_params("mujoco", checked.robot))
+    t = time.perf_counter()
+    ep = interp.run_episode(PROGRAM, scene=scene, seed=seed)
+    return time.perf_counter() - t, ep, interp.ticks
+
+
+def bare(plant, rec: Recording) -> float:
+    """Wall s of the recorded mj_step calls from the recorded first state."""
+    m, d = plant.model, plant.data
+    mujoco.mj_setState(m, d, rec.first, STATE)
+    ctrl, mocap, nstep, step = rec.ctrl, rec.mocap, rec.nstep, mujoco.mj_step
+    t = time.perf_counter()
+    for c, p, n in zip(ctrl, mocap, nstep):
+        d.ctrl[:] = c
+        d.mocap_pos[:] = p
+        step(m, d, n)
+    return time.perf_counter() - t
+
+
+def breakdown(checked, plant, scene: str, seed: int) -> tuple[dict[str, float], float]:
+    """Exclusive seconds per category over one instrumented episode, and its wall s."""
+    split = Split()
+    split.wrap(mujoco, "mj_step", "physics")
+    split.wrap(MujocoPlant, "step", "plant step")
+    split.wrap(MujocoPlant, "reset", "reset")
+    for name in SENSING:
+        split.wrap(MujocoPlant, name, "sensing")
+    split.wrap(Composite, "tick", "control math")
+    split.wrap(Predicate, "running", "control math")
+    split.wrap(Predicate, "idle", "control math")
+    try:
+        wall, _, _ = episode(checked, plant, scene, seed)
+    finally:
+        split.undo()
+    out = dict(split.total)
+    out["interpreter"] = wall - sum(out.values())
+    return out, wall
+
+
+def report_episodes(checked, plant, scene: str, seeds: list[int], repeats: int) -> None:
+    print(f"{PROGRAM} on Dexter in MuJoCo, scene {scene}, physics {1 / plant.model.opt.timestep:g} Hz, "
+          f"control {1 / plant.control_dt:g} Hz ({plant.substeps} substeps), fastest of {repeats}")
+    print(f"  {'seed':>4} {'goal':>5} {'ticks':>6} {'steps':>6} {'episode ms':>11} {'bare ms':>8} "
+          f"{'ratio':>6} {'x real time':>11}")
+    sums = np.zeros(4)
+    shares: dict[str, float] = defaultdict(float)
+    for seed in seeds:
+        with Recording() as rec:
+            wall, ep, ticks = episode(checked, plant, scene, seed)
+        final = np.concatenate([plant.data.qpos, plant.data.qvel])
+        walls, bares = [wall], []
+        for _ in range(repeats - 1):
+            walls.append(episode(checked, plant, scene, seed)[0])
+        for _ in range(repeats):
+            bares.append(bare(plant, rec))
+        same = np.array_equal(final, np.concatenate([plant.data.qpos, plant.data.qvel]))
+        w, b, steps = min(walls), min(bares), sum(rec.nstep)
+        sim = ticks * plant.control_dt
+        print(f"  {seed:>4} {str(ep.goal):>5} {ticks:>6} {steps:>6} {w * 1e3:>11.1f} {b * 1e3:>8.1f} "
+              f"{w / b:>6.2f} {sim / w:>11.1f}" + ("" if same else "  (replay diverged!)"))
+        sums += (w, b, ticks, steps)
+        split, instrumented = breakdown(checked, plant, scene, seed)
+        for k, v in split.items():
+            shares[k] += v / instrumented
+    w, b, ticks, steps = sums
+    print(f"  all  {'':>5} {ticks:>6.0f} {steps:>6.0f} {w * 1e3:>11.1f} {b * 1e3:>8.1f} {w / b:>6.2f} "
+          f"{ticks * plant.control_dt / w:>11.1f}   (target ratio <= 1.5)")
+    print(f"  per tick: episode {w / ticks * 1e6:.0f} us, bare {b / ticks * 1e6:.0f} us, "
+          f"overhead {(w - b) / ticks * 1e6:.0f} us")
+    print("  breakdown (instrumented runs, share of their wall time): " + ", ".join(
+        f"{k} {shares[k] / len(seeds):.0%}" for k in CATEGORIES))
 
 
 def settle(plant) -> None:
@@ -40,16 +203,15 @@ def settle(plant) -> None:
         plant.step()
 
 
-def bare_us(plant, ticks: int) -> float:
-    m, d = plant.model, plant.data
-    n = plant.substeps
+def bare_tick(plant, ticks: int) -> float:
+    m, d, n = plant.model, plant.data, plant.substeps
     t = time.perf_counter()
     for _ in range(ticks):
         mujoco.mj_step(m, d, n)
-    return (time.perf_counter() - t) / ticks * 1e6
+    return (time.perf_counter() - t) / ticks
 
 
-def plant_us(plant, ticks: int) -> float:
+def plant_tick(plant, ticks: int) -> float:
     arm, hand = plant.motor_indices("arm_left"), plant.motor_indices("hand_left")
     da, dh = np.full(7, 1e-5), np.full(4, 1e-5)
     t = time.perf_counter()
@@ -62,33 +224,36 @@ def plant_us(plant, ticks: int) -> float:
         plant.apply(arm, s * da)
         plant.apply(hand, s * dh)
         plant.step()
-    return (time.perf_counter() - t) / ticks * 1e6
+    return (time.perf_counter() - t) / ticks
+
+
+def report_tick(plant, chunks: int) -> None:
+    settle(plant)
+    contacts = plant.data.ncon
+    bares, ticks = [], []
+    for _ in range(chunks):
+        bares.append(bare_tick(plant, 20))
+        ticks.append(plant_tick(plant, 20))
+    b, t = min(bares), min(ticks)
+    print(f"one tick in contact ({contacts} contacts), fastest of {chunks} chunks of 20 ticks: "
+          f"plant {t * 1e6:.0f} us vs bare mj_step x{plant.substeps} {b * 1e6:.0f} us "
+          f"(ratio {t / b:.2f}; overhead {(t - b) * 1e6:.0f} us)")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--chunks", type=int, default=150, help="chunks of 20 ticks of each")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--scene", default="small_front")
+    ap.add_argument("--repeats", type=int, default=5, help="runs of each episode; fastest kept")
+    ap.add_argument("--chunks", type=int, default=60, help="chunks of 20 ticks for the tick figure")
     ap.add_argument("--physics-hz", type=float, default=500.0)
     ap.add_argument("--control-hz", type=float, default=100.0)
     a = ap.parse_args()
-    plant = cbl.sim.load("dexter", physics_hz=a.physics_hz, control_hz=a.control_hz)
-    settle(plant)
-    contacts = plant.data.ncon
-    bares, ticks = [], []
-    for _ in range(a.chunks):
-        bares.append(bare_us(plant, 20))
-        ticks.append(plant_us(plant, 20))
-    bare, tick = min(bares), min(ticks)
-    print(f"Dexter MuJoCo plant, physics {a.physics_hz:g} Hz, control {a.control_hz:g} Hz "
-          f"({plant.substeps} substeps), {contacts} contacts, fastest of {a.chunks} chunks of "
-          f"20 ticks (medians: bare {np.median(bares):.0f}, plant {np.median(ticks):.0f} us)")
-    print(f"  bare mj_step x{plant.substeps}:          {bare:8.1f} us/tick "
-          f"({bare / plant.substeps:.1f} us/step)")
-    print(f"  plant tick (signals, Jacobians, apply, step): {tick:8.1f} us/tick")
-    print(f"  ratio plant / bare:           {tick / bare:8.2f}  (target <= 1.5)")
-    print(f"  real-time factor:             {plant.control_dt / (tick * 1e-6):8.1f} x")
-    if plant.status():
-        print(f"  status: {plant.status()}")
+    checked = load_program(ROOT / "programs" / f"{PROGRAM}.cbl")
+    plant = cbl.sim.load(checked.robot, physics_hz=a.physics_hz, control_hz=a.control_hz)
+    episode(checked, plant, a.scene, a.seeds[0])  # warm up (imports, first allocations)
+    report_episodes(checked, plant, a.scene, a.seeds, a.repeats)
+    report_tick(plant, a.chunks)
 
 
 if __name__ == "__main__":
