@@ -64,7 +64,9 @@ def triangulate(o1: Vec, d1: Vec, o2: Vec, d2: Vec) -> tuple[float, float, float
     t2 = (e2 - b * e1) / den
     if t1 <= 0.0 or t2 <= 0.0:
         return None
-    return tuple(0.5 * (o1[i] + t1 * d1[i] + o2[i] + t2 * d2[i]) for i in range(3))  # type: ignore
+    return (0.5 * (o1[0] + t1 * d1[0] + o2[0] + t2 * d2[0]),
+            0.5 * (o1[1] + t1 * d1[1] + o2[1] + t2 * d2[1]),
+            0.5 * (o1[2] + t1 * d1[2] + o2[2] + t2 * d2[2]))
 
 
 def apparent_radius(f: float, pc: Vec, r: float) -> float:

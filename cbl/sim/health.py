@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import mujoco
+import numpy as np
 
 _WATCHED = (
     (mujoco.mjtWarning.mjWARN_BADQACC, "the simulation diverged (bad acceleration)"),
@@ -29,7 +30,7 @@ class Health:
         if self.reason is not None:
             return self.reason
         # MuJoCo itself flags non-finite positions, velocities and accelerations (and resets)
-        if self._numbers.any():
+        if np.count_nonzero(self._numbers):  # (ndarray.any() costs a few times more)
             for w, why in self._watched:
                 if self._numbers[w]:
                     self.reason = f"{why} at t={d.time:.3f} s"

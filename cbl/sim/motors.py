@@ -8,6 +8,9 @@ something pushed the joint back, and then no further). That is the anti-windup o
 a blocked joint's command cannot run away, so the force it presses with stays bounded (servo
 kp * band), and a joint that something pushes keeps its command and pushes back. A change is
 also capped at the joint's speed limit (the motors' top speed).
+
+The tick's arithmetic runs on preallocated buffers and on views of the MuJoCo data made once,
+with ufuncs called directly (``np.clip`` and ``np.take`` add microseconds of Python per call).
 """
 
 from __future__ import annotations
@@ -17,12 +20,18 @@ import numpy as np
 
 from cbl.sim.binding import Motors
 
+try:  # the clip ufunc itself: np.clip checks its arguments in Python first
+    from numpy._core.umath import clip as _clip
+except ImportError:  # numpy < 2
+    from numpy.core.umath import clip as _clip  # type: ignore[no-redef]
+
 
 class Commands:
-    def __init__(self, motors: Motors, dt: float):
+    def __init__(self, motors: Motors, dt: float, d: mujoco.MjData):
         self.m = motors
         self.dt = dt
         self.step = motors.speed * dt
+        self._neg_step = -self.step
         n = len(motors.joints)
         self.q = np.zeros(n)  # commanded
         self.pending = np.zeros(n)
@@ -30,34 +39,57 @@ class Commands:
         self._lo = np.zeros(n)
         self._hi = np.zeros(n)
         self._ctrl = np.zeros(motors.servo.size)
+        self._qpos, self._ctrl_all = d.qpos, d.ctrl
+        # every actuator a servo: ctrl is q taken in actuator order (no scatter)
+        self._by_actuator: np.ndarray | None = None
+        if np.array_equal(np.sort(motors.servo), np.arange(d.ctrl.size)):
+            order = np.empty_like(motors.servo)
+            order[motors.servo] = motors.servo_motor
+            self._by_actuator = order
+        self._where: dict[int, tuple[np.ndarray, slice | np.ndarray]] = {}
 
     def reset(self, d: mujoco.MjData) -> None:
         """Command the configuration the data is in (after a reset)."""
-        np.take(d.qpos, self.m.qadr, out=self.q)
+        self._qpos.take(self.m.qadr, out=self.q)
         self.pending.fill(0.0)
+        self._where.clear()
         self.write(d)
 
     def measured(self, d: mujoco.MjData) -> np.ndarray:
         """The measured motor configuration (a buffer of this object)."""
-        return np.take(d.qpos, self.m.qadr, out=self._meas)
+        return self._qpos.take(self.m.qadr, out=self._meas)
 
     def add(self, indices: np.ndarray, dq: np.ndarray) -> None:
-        self.pending[indices] += dq
+        got = self._where.get(id(indices))
+        if got is None or got[0] is not indices:
+            got = self._where[id(indices)] = (indices, _as_slice(indices))
+        self.pending[got[1]] += dq
 
     def commit(self, d: mujoco.MjData) -> None:
         """Integrate this tick's commands and write the servo targets."""
-        q = self.measured(d)
-        np.subtract(q, self.m.band, out=self._lo)
-        np.minimum(self._lo, self.q, out=self._lo)
-        np.add(q, self.m.band, out=self._hi)
-        np.maximum(self._hi, self.q, out=self._hi)
-        np.clip(self.pending, -self.step, self.step, out=self.pending)
-        self.q += self.pending
+        q, band, lo, hi, cmd = self.measured(d), self.m.band, self._lo, self._hi, self.q
+        np.subtract(q, band, out=lo)
+        np.minimum(lo, cmd, out=lo)
+        np.add(q, band, out=hi)
+        np.maximum(hi, cmd, out=hi)
+        _clip(self.pending, self._neg_step, self.step, out=self.pending)
+        cmd += self.pending
         self.pending.fill(0.0)
-        np.clip(self.q, self._lo, self._hi, out=self.q)
-        np.clip(self.q, self.m.lower, self.m.upper, out=self.q)
+        _clip(cmd, lo, hi, out=cmd)
+        _clip(cmd, self.m.lower, self.m.upper, out=cmd)
         self.write(d)
 
     def write(self, d: mujoco.MjData) -> None:
-        np.take(self.q, self.m.servo_motor, out=self._ctrl)
-        d.ctrl[self.m.servo] = self._ctrl
+        if self._by_actuator is not None:
+            self.q.take(self._by_actuator, out=self._ctrl_all)
+            return
+        self.q.take(self.m.servo_motor, out=self._ctrl)
+        self._ctrl_all[self.m.servo] = self._ctrl
+
+
+def _as_slice(indices: np.ndarray) -> slice | np.ndarray:
+    """A slice where ``indices`` are consecutive and ascending (a basic, faster index)."""
+    ix = np.asarray(indices)
+    if ix.ndim == 1 and ix.size and np.array_equal(ix, np.arange(ix[0], ix[0] + ix.size)):
+        return slice(int(ix[0]), int(ix[0]) + ix.size)
+    return ix

@@ -44,7 +44,7 @@ class MujocoPlant:
         self.n_motor = len(self.b.motors.joints)
         self.control_dt = self.substeps / physics_hz
         self.seed = seed
-        self.commands = Commands(self.b.motors, self.control_dt)
+        self.commands = Commands(self.b.motors, self.control_dt, self.data)
         self.health = Health(self.data)
         v = self.b.vision
         self.object_model = ObjectModel(v.sample_s, v.velocity_window_s, self.b.still_speed,
@@ -74,13 +74,15 @@ class MujocoPlant:
     def signal(self, sensor: str) -> np.ndarray | None:
         src = self._source(sensor)
         if src == "touch":
-            tb = self.b.touch[sensor]
             out = self._touch_buf[sensor]
-            np.take(self.data.sensordata, tb.adr, out=out)
-            return out if out.max() >= self.b.contact_n else None
+            if self._touch_stamp.get(sensor) != self._tick:  # once per tick
+                self._sensordata.take(self.b.touch[sensor].adr, out=out)
+                self._touching[sensor] = _any_at_least(out.tolist(), self.b.contact_n)
+                self._touch_stamp[sensor] = self._tick
+            return out if self._touching[sensor] else None
         if src == "joints":
             ix = self.b.effectors[self.b.joint_sensor[sensor]].motors
-            return np.take(self.commands.measured(self.data), ix, out=self._joint_buf[sensor])
+            return self.commands.measured(self.data).take(ix, out=self._joint_buf[sensor])
         p = self.percept()
         if src == "stereo":
             if p.x is None:
@@ -105,19 +107,19 @@ class MujocoPlant:
     def quantity(self, effector: str, type_: str) -> tuple[np.ndarray, np.ndarray] | None:
         eb = self._effector(effector)
         if type_ == "theta":
-            q = np.take(self.commands.measured(self.data), eb.motors, out=self._theta_buf[effector])
+            q = self.commands.measured(self.data).take(eb.motors, out=self._theta_buf[effector])
             return q, self._eye[effector]
         if type_ != "x" or not eb.sites:
             return None
         x, J = self._x_quantity[effector]
         if self._x_stamp.get(effector) != self._tick:
-            dofs = self._dofs[effector]
+            m, d, jacp, dofs = self.model, self.data, self._jacp, self._dofs[effector]
             for i, site in enumerate(eb.sites):
-                mujoco.mj_jacSite(self.model, self.data, self._jacp, None, site)
+                mujoco.mj_jacSite(m, d, jacp, None, site)
                 block = J[3 * i:3 * i + 3]
-                np.take(self._jacp, dofs, axis=1, out=block)
+                jacp.take(dofs, axis=1, out=block)
                 block *= self._signs_col
-                np.multiply(self.b.signs, self.data.site_xpos[site], out=x[3 * i:3 * i + 3])
+                np.multiply(self.b.signs, self._site_xpos[site], out=x[3 * i:3 * i + 3])
             self._x_stamp[effector] = self._tick
         return x, J
 
@@ -271,6 +273,10 @@ class MujocoPlant:
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
         self._constant_jac = self._constant_jacobians()
         self._tick = 0
+        self._touch_stamp: dict[str, int] = {}
+        self._touching: dict[str, bool] = {}
+        d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
+        self._sensordata, self._site_xpos = d.sensordata, d.site_xpos
         self._percept_tick = -1
         self._percept = Percept(None, None, None, math.nan)
 
@@ -295,6 +301,11 @@ class MujocoPlant:
                 if J.any():
                     out[(s, e)] = J
         return out
+
+
+def _any_at_least(values: list[float], level: float) -> bool:
+    """max(values) >= level as numpy says it: False when any value is nan."""
+    return max(values) >= level and not any(v != v for v in values)
 
 
 def _substeps(physics_hz: float, control_hz: float) -> int:

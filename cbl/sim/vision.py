@@ -10,7 +10,7 @@ alone: triangulation for the position, the apparent size and that depth for the 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -20,15 +20,13 @@ from cbl.sim.binding import Camera, Vision
 from cbl.sim.objects import ObjectBinding
 
 
-@dataclass(frozen=True, slots=True)
-class Blob:
+class Blob(NamedTuple):
     u: float
     v: float
     r_px: float  # apparent radius (pixels)
 
 
-@dataclass(frozen=True, slots=True)
-class Percept:
+class Percept(NamedTuple):
     """The target as the robot perceives it (world frame); ``x`` None unless seen twice."""
 
     left: Blob | None
@@ -48,15 +46,24 @@ def geometric_blobs(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, obj: Ob
     pl = p.tolist()
     r = float(m.geom_size[obj.geom, 0])
     left, right = vision.cameras
-    return (_blob(m, d, vision, left, obj, p, pl, r, rng),
-            _blob(m, d, vision, right, obj, p, pl, r, rng))
+    poses = _poses(d, vision)
+    return (_blob(m, d, vision, left, poses[0], obj, p, pl, r, rng),
+            _blob(m, d, vision, right, poses[1], obj, p, pl, r, rng))
 
 
-def _blob(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, c: Camera, obj: ObjectBinding,
-          p: np.ndarray, pl: list[float], r: float, rng: np.random.Generator | None
-          ) -> Blob | None:
-    pos = d.cam_xpos[c.id]
-    pc = cam.to_camera(pos.tolist(), d.cam_xmat[c.id].tolist(), pl)
+Pose = tuple[list[float], list[float]]  # a camera's position and rotation (row-major), as floats
+
+
+def _poses(d: mujoco.MjData, vision: Vision) -> tuple[Pose, Pose]:
+    pos, mat = d.cam_xpos.tolist(), d.cam_xmat.tolist()
+    left, right = vision.cameras
+    return (pos[left.id], mat[left.id]), (pos[right.id], mat[right.id])
+
+
+def _blob(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, c: Camera, pose: Pose,
+          obj: ObjectBinding, p: np.ndarray, pl: list[float], r: float,
+          rng: np.random.Generator | None) -> Blob | None:
+    pc = cam.to_camera(pose[0], pose[1], pl)
     u, v, s = cam.pixel(c.f, c.width, c.height, pc)
     if s <= r:
         return None
@@ -64,7 +71,7 @@ def _blob(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, c: Camera, obj: O
         u, v = u + rng.normal(0.0, vision.pixel_noise), v + rng.normal(0.0, vision.pixel_noise)
     if not cam.inside(c.width, c.height, u, v):
         return None
-    if vision.occlusion and _hidden(m, d, pos, p, obj):
+    if vision.occlusion and _hidden(m, d, d.cam_xpos[c.id], p, obj):
         return None
     return Blob(u, v, cam.apparent_radius(c.f, pc, r))
 
@@ -108,16 +115,14 @@ def percept(d: mujoco.MjData, vision: Vision, blobs: tuple[Blob | None, Blob | N
     bl, br = blobs
     if bl is None or br is None:
         return Percept(bl, br, None, math.nan)
-    centres, rays = [], []
-    for c, b in zip(vision.cameras, blobs):
-        centres.append(d.cam_xpos[c.id].tolist())
-        rays.append(cam.ray(c.f, c.width, c.height, d.cam_xmat[c.id].tolist(), b.u, b.v))  # type: ignore
-    x = cam.triangulate(centres[0], rays[0], centres[1], rays[1])
+    (o1, m1), (o2, m2) = _poses(d, vision)
+    c1, c2 = vision.cameras
+    x = cam.triangulate(o1, cam.ray(c1.f, c1.width, c1.height, m1, bl.u, bl.v),
+                        o2, cam.ray(c2.f, c2.width, c2.height, m2, br.u, br.v))
     if x is None:
         return Percept(bl, br, None, math.nan)
-    radius = 0.0
-    for c, b, o in zip(vision.cameras, blobs, centres):
-        dist = math.dist(x, o)
-        radius += 0.5 * cam.radius_from_image(c.f, c.width, c.height, b.u, b.v, b.r_px,  # type: ignore
-                                              dist)
+    radius = 0.5 * cam.radius_from_image(c1.f, c1.width, c1.height, bl.u, bl.v, bl.r_px,
+                                         math.dist(x, o1))
+    radius += 0.5 * cam.radius_from_image(c2.f, c2.width, c2.height, br.u, br.v, br.r_px,
+                                          math.dist(x, o2))
     return Percept(bl, br, np.array(x), radius)
