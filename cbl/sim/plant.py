@@ -25,7 +25,7 @@ from cbl.sim.model import load_model
 from cbl.sim.motors import Commands
 from cbl.sim.objectmodel import ObjectModel
 from cbl.sim.scenes import Presentation, draw, place, position_at
-from cbl.sim.vision import Blob, Percept, geometric_blobs, percept
+from cbl.sim.vision import Blob, Percept, camera_poses, geometric_blobs, percept
 
 
 class MujocoPlant:
@@ -72,14 +72,19 @@ class MujocoPlant:
         return self.b.motors.lower[ix], self.b.motors.upper[ix]
 
     def signal(self, sensor: str) -> np.ndarray | None:
+        memo = self._signals.get(sensor)  # controllers, predicates and observers ask again
+        if memo is not None and memo[0] == self._tick:
+            return memo[1]
+        value = self._read(sensor)
+        self._signals[sensor] = (self._tick, value)
+        return value
+
+    def _read(self, sensor: str) -> np.ndarray | None:
         src = self._source(sensor)
         if src == "touch":
             out = self._touch_buf[sensor]
-            if self._touch_stamp.get(sensor) != self._tick:  # once per tick
-                self._sensordata.take(self.b.touch[sensor].adr, out=out)
-                self._touching[sensor] = _any_at_least(out.tolist(), self.b.contact_n)
-                self._touch_stamp[sensor] = self._tick
-            return out if self._touching[sensor] else None
+            self._sensordata.take(self.b.touch[sensor].adr, out=out)
+            return out if _any_at_least(out.tolist(), self.b.contact_n) else None
         if src == "joints":
             ix = self.b.effectors[self.b.joint_sensor[sensor]].motors
             return self.commands.measured(self.data).take(ix, out=self._joint_buf[sensor])
@@ -87,13 +92,13 @@ class MujocoPlant:
         if src == "stereo":
             if p.x is None:
                 return None
-            np.multiply(self.b.signs, p.x, out=self._x_buf)
-            return self._x_buf
+            return np.multiply(self.b.signs, p.x, out=self._view_buf[sensor])
         blob = (p.left, p.right)[self.b.image_camera[sensor]]
         if blob is None:
             return None
-        self._q_buf[0], self._q_buf[1] = blob.u, blob.v
-        return self._q_buf
+        out = self._view_buf[sensor]
+        out[0], out[1] = blob.u, blob.v
+        return out
 
     def signal_jacobian(self, sensor: str, effector: str) -> np.ndarray | None:
         src = self._source(sensor)
@@ -102,7 +107,11 @@ class MujocoPlant:
             return self._constant_jac.get((sensor, effector))
         if src == "stereo":
             return None  # no motor of the robot moves the target
-        return self._image_jacobian(sensor, effector)
+        memo = self._image_jac.get((sensor, effector))
+        if memo is None or memo[0] != self._tick:
+            memo = self._image_jac[(sensor, effector)] = (
+                self._tick, self._image_jacobian(sensor, effector))
+        return memo[1]
 
     def quantity(self, effector: str, type_: str) -> tuple[np.ndarray, np.ndarray] | None:
         eb = self._effector(effector)
@@ -185,13 +194,15 @@ class MujocoPlant:
         if self._percept_tick == self._tick:
             return self._percept
         blobs: tuple[Blob | None, Blob | None] = (None, None)
+        poses = camera_poses(self.data, self.b.vision)
         if self.presentation is not None:
             ob = self.b.objects[self.presentation.object]
             if self._eyes is not None:
                 blobs = self._eyes.blobs(self.data)
             else:
-                blobs = geometric_blobs(self.model, self.data, self.b.vision, ob, self._noise)
-        self._percept = percept(self.data, self.b.vision, blobs)
+                blobs = geometric_blobs(self.model, self.data, self.b.vision, ob, self._noise,
+                                        poses)
+        self._percept = percept(self.data, self.b.vision, blobs, poses)
         self._percept_tick = self._tick
         return self._percept
 
@@ -259,8 +270,8 @@ class MujocoPlant:
         self._jacp = np.zeros((3, nv))
         self._jacr = np.zeros((3, nv))
         self._signs_col = self.b.signs[:, None].copy()
-        self._x_buf = np.zeros(3)
-        self._q_buf = np.zeros(2)
+        self._view_buf = {s: np.zeros(3 if src == "stereo" else 2)  # one per sensor: memoized
+                          for s, src in self.b.sources.items() if src in ("stereo", "image")}
         self._touch_buf = {s: np.zeros(tb.adr.size) for s, tb in self.b.touch.items()}
         self._joint_buf = {s: np.zeros(self.b.effectors[e].motors.size)
                            for s, e in self.b.joint_sensor.items()}
@@ -273,8 +284,8 @@ class MujocoPlant:
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
         self._constant_jac = self._constant_jacobians()
         self._tick = 0
-        self._touch_stamp: dict[str, int] = {}
-        self._touching: dict[str, bool] = {}
+        self._signals: dict[str, tuple[int, np.ndarray | None]] = {}  # sensor -> (tick, value)
+        self._image_jac: dict[tuple[str, str], tuple[int, np.ndarray | None]] = {}
         d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
         self._sensordata, self._site_xpos = d.sensordata, d.site_xpos
         self._percept_tick = -1

@@ -39,22 +39,25 @@ class Percept(NamedTuple):
         return 4.0 / 3.0 * math.pi * self.radius ** 3
 
 
+Pose = tuple[list[float], list[float]]  # a camera's position and rotation (row-major), as floats
+
+
 def geometric_blobs(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, obj: ObjectBinding,
-                    rng: np.random.Generator | None) -> tuple[Blob | None, Blob | None]:
-    """Each camera's blob of ``obj`` by projecting its centre and silhouette."""
+                    rng: np.random.Generator | None, poses: tuple[Pose, Pose] | None = None
+                    ) -> tuple[Blob | None, Blob | None]:
+    """Each camera's blob of ``obj`` by projecting its centre and silhouette (``poses``: the
+    cameras' :func:`camera_poses` now, if the caller has them)."""
     p = d.xpos[obj.body]
     pl = p.tolist()
     r = float(m.geom_size[obj.geom, 0])
     left, right = vision.cameras
-    poses = _poses(d, vision)
+    poses = poses or camera_poses(d, vision)
     return (_blob(m, d, vision, left, poses[0], obj, p, pl, r, rng),
             _blob(m, d, vision, right, poses[1], obj, p, pl, r, rng))
 
 
-Pose = tuple[list[float], list[float]]  # a camera's position and rotation (row-major), as floats
-
-
-def _poses(d: mujoco.MjData, vision: Vision) -> tuple[Pose, Pose]:
+def camera_poses(d: mujoco.MjData, vision: Vision) -> tuple[Pose, Pose]:
+    """The stereo pair's positions and rotations now, as floats."""
     pos, mat = d.cam_xpos.tolist(), d.cam_xmat.tolist()
     left, right = vision.cameras
     return (pos[left.id], mat[left.id]), (pos[right.id], mat[right.id])
@@ -110,12 +113,13 @@ def _first(m: mujoco.MjModel, d: mujoco.MjData, pos: np.ndarray, q: np.ndarray) 
     return int(_geomid[0])
 
 
-def percept(d: mujoco.MjData, vision: Vision, blobs: tuple[Blob | None, Blob | None]) -> Percept:
+def percept(d: mujoco.MjData, vision: Vision, blobs: tuple[Blob | None, Blob | None],
+            poses: tuple[Pose, Pose] | None = None) -> Percept:
     """Triangulate the two blobs; estimate the radius from apparent size and distance."""
     bl, br = blobs
     if bl is None or br is None:
         return Percept(bl, br, None, math.nan)
-    (o1, m1), (o2, m2) = _poses(d, vision)
+    (o1, m1), (o2, m2) = poses or camera_poses(d, vision)
     c1, c2 = vision.cameras
     x = cam.triangulate(o1, cam.ray(c1.f, c1.width, c1.height, m1, bl.u, bl.v),
                         o2, cam.ray(c2.f, c2.width, c2.height, m2, br.u, br.v))
