@@ -21,9 +21,10 @@ Then, for a fixed tick in contact (the left hand on the ball), the per-tick plan
 signals and Jacobians that touch <| reach reads, two applies and ``plant.step()``, against
 ``mj_step(m, d, substeps)`` from the same state.
 Timing: fastest of ``--repeats`` runs of each (the machine is shared: other processes only
-ever slow a run down). Nothing is asserted.
+ever slow a run down); ``--clock process`` times with this process's CPU time instead of wall
+time, which leaves out the time other processes hold the core. Nothing is asserted.
 
-    python benchmarks/plant.py [--seeds 0 1 2] [--scene small_front] [--repeats N]
+    python benchmarks/plant.py [--seeds 0 1 2] [--scene small_front] [--repeats N] [--clock process]
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ PROGRAM = "reach_touch_by_hand"
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # qpos, qvel, act, warm start, ctrl, mocap, ...
 SENSING = ("signal", "signal_jacobian", "quantity", "context", "named_reference", "status",
            "percept")
+clock = time.perf_counter  # or time.process_time (--clock process)
 CATEGORIES = ("physics", "plant step", "reset", "sensing", "control math", "interpreter")
 
 
@@ -95,11 +97,11 @@ class Split:
 
         def timed(*a, **k):
             stack.append(0.0)
-            t = time.perf_counter()
+            t = clock()
             try:
                 return fn(*a, **k)
             finally:
-                dt = time.perf_counter() - t
+                dt = clock() - t
                 total[category] += dt - stack.pop()
                 if stack:
                     stack[-1] += dt
@@ -115,9 +117,9 @@ class Split:
 
 def episode(checked, plant, scene: str, seed: int):
     interp = Interpreter(checked, plant, params=run_params("mujoco", checked.robot))
-    t = time.perf_counter()
+    t = clock()
     ep = interp.run_episode(PROGRAM, scene=scene, seed=seed)
-    return time.perf_counter() - t, ep, interp.ticks
+    return clock() - t, ep, interp.ticks
 
 
 def bare(plant, rec: Recording) -> float:
@@ -125,12 +127,12 @@ def bare(plant, rec: Recording) -> float:
     m, d = plant.model, plant.data
     mujoco.mj_setState(m, d, rec.first, STATE)
     ctrl, mocap, nstep, step = rec.ctrl, rec.mocap, rec.nstep, mujoco.mj_step
-    t = time.perf_counter()
+    t = clock()
     for c, p, n in zip(ctrl, mocap, nstep):
         d.ctrl[:] = c
         d.mocap_pos[:] = p
         step(m, d, n)
-    return time.perf_counter() - t
+    return clock() - t
 
 
 def breakdown(checked, plant, scene: str, seed: int) -> tuple[dict[str, float], float]:
@@ -155,7 +157,8 @@ def breakdown(checked, plant, scene: str, seed: int) -> tuple[dict[str, float], 
 
 def report_episodes(checked, plant, scene: str, seeds: list[int], repeats: int) -> None:
     print(f"{PROGRAM} on Dexter in MuJoCo, scene {scene}, physics {1 / plant.model.opt.timestep:g} Hz, "
-          f"control {1 / plant.control_dt:g} Hz ({plant.substeps} substeps), fastest of {repeats}")
+          f"control {1 / plant.control_dt:g} Hz ({plant.substeps} substeps), fastest of {repeats}"
+          + (" (process CPU time)" if clock is time.process_time else ""))
     print(f"  {'seed':>4} {'goal':>5} {'ticks':>6} {'steps':>6} {'episode ms':>11} {'bare ms':>8} "
           f"{'ratio':>6} {'x real time':>11}")
     sums = np.zeros(4)
@@ -205,16 +208,16 @@ def settle(plant) -> None:
 
 def bare_tick(plant, ticks: int) -> float:
     m, d, n = plant.model, plant.data, plant.substeps
-    t = time.perf_counter()
+    t = clock()
     for _ in range(ticks):
         mujoco.mj_step(m, d, n)
-    return (time.perf_counter() - t) / ticks
+    return (clock() - t) / ticks
 
 
 def plant_tick(plant, ticks: int) -> float:
     arm, hand = plant.motor_indices("arm_left"), plant.motor_indices("hand_left")
     da, dh = np.full(7, 1e-5), np.full(4, 1e-5)
-    t = time.perf_counter()
+    t = clock()
     for k in range(ticks):
         plant.quantity("arm_left", "x")
         plant.signal("x_sat")
@@ -224,7 +227,7 @@ def plant_tick(plant, ticks: int) -> float:
         plant.apply(arm, s * da)
         plant.apply(hand, s * dh)
         plant.step()
-    return (time.perf_counter() - t) / ticks
+    return (clock() - t) / ticks
 
 
 def report_tick(plant, chunks: int) -> None:
@@ -246,9 +249,12 @@ def main() -> None:
     ap.add_argument("--scene", default="small_front")
     ap.add_argument("--repeats", type=int, default=5, help="runs of each episode; fastest kept")
     ap.add_argument("--chunks", type=int, default=60, help="chunks of 20 ticks for the tick figure")
+    ap.add_argument("--clock", choices=("wall", "process"), default="wall")
     ap.add_argument("--physics-hz", type=float, default=500.0)
     ap.add_argument("--control-hz", type=float, default=100.0)
     a = ap.parse_args()
+    global clock
+    clock = time.process_time if a.clock == "process" else time.perf_counter
     checked = load_program(ROOT / "programs" / f"{PROGRAM}.cbl")
     plant = cbl.sim.load(checked.robot, physics_hz=a.physics_hz, control_hz=a.control_hz)
     episode(checked, plant, a.scene, a.seeds[0])  # warm up (imports, first allocations)
