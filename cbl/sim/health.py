@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import mujoco
-import numpy as np
 
 _WATCHED = (
     (mujoco.mjtWarning.mjWARN_BADQACC, "the simulation diverged (bad acceleration)"),
@@ -30,7 +29,7 @@ class Health:
         if self.reason is not None:
             return self.reason
         # MuJoCo itself flags non-finite positions, velocities and accelerations (and resets)
-        if np.count_nonzero(self._numbers):  # (ndarray.any() costs a few times more)
+        if max(self._numbers.tolist()):  # counters >= 0 (ndarray.any() costs a few times more)
             for w, why in self._watched:
                 if self._numbers[w]:
                     self.reason = f"{why} at t={d.time:.3f} s"

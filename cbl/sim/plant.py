@@ -80,7 +80,7 @@ class MujocoPlant:
         return value
 
     def _read(self, sensor: str) -> np.ndarray | None:
-        src = self._source(sensor)
+        src = self.b.sources.get(sensor) or self._source(sensor)
         if src == "touch":
             out = self._touch_buf[sensor]
             self._sensordata.take(self.b.touch[sensor].adr, out=out)
@@ -101,8 +101,9 @@ class MujocoPlant:
         return out
 
     def signal_jacobian(self, sensor: str, effector: str) -> np.ndarray | None:
-        src = self._source(sensor)
-        self._effector(effector)
+        src = self.b.sources.get(sensor) or self._source(sensor)
+        if effector not in self.b.effectors:
+            self._effector(effector)
         if src in ("touch", "joints"):
             return self._constant_jac.get((sensor, effector))
         if src == "stereo":
@@ -114,7 +115,7 @@ class MujocoPlant:
         return memo[1]
 
     def quantity(self, effector: str, type_: str) -> tuple[np.ndarray, np.ndarray] | None:
-        eb = self._effector(effector)
+        eb = self.b.effectors.get(effector) or self._effector(effector)
         if type_ == "theta":
             q = self.commands.measured(self.data).take(eb.motors, out=self._theta_buf[effector])
             return q, self._eye[effector]
