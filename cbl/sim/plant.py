@@ -233,9 +233,7 @@ class MujocoPlant:
         self.object_model.record(self.time, x, p.radius)
 
     def _image_jacobian(self, sensor: str, effector: str) -> np.ndarray | None:
-        eb = self.b.effectors[effector]
-        moved = np.isin(eb.motors, self.b.vision.moved_by)
-        if not moved.any():
+        if not self._moves_cameras[effector]:
             return None
         c = self.b.vision.cameras[self.b.image_camera[sensor]]
         p = self.percept()
@@ -247,8 +245,9 @@ class MujocoPlant:
         target = p.x if p.x is not None else pos + self.b.vision.nominal_depth * np.array(
             cam.ray(c.f, c.width, c.height, d.cam_xmat[c.id], blob.u, blob.v))
         mujoco.mj_jac(m, d, self._jacp, self._jacr, pos, c.body)
-        dofs = self.b.motors.dofadr[eb.motors]
-        return cam.image_jacobian(c.f, pos, mat, target, self._jacp[:, dofs], self._jacr[:, dofs])
+        dofs = self._dofs[effector]
+        return cam.image_jacobian(c.f, pos, mat, target, self._jacp.take(dofs, axis=1),
+                                  self._jacr.take(dofs, axis=1))
 
     # --- set-up -----------------------------------------------------------------------------
 
@@ -283,6 +282,8 @@ class MujocoPlant:
                             for e, eb in self.b.effectors.items() if eb.sites}
         self._x_stamp: dict[str, int] = {}
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
+        self._moves_cameras = {e: bool(np.isin(eb.motors, self.b.vision.moved_by).any())
+                               for e, eb in self.b.effectors.items()}
         self._constant_jac = self._constant_jacobians()
         self._tick = 0
         self._signals: dict[str, tuple[int, np.ndarray | None]] = {}  # sensor -> (tick, value)
