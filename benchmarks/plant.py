@@ -20,8 +20,8 @@ physics, 100 Hz control). Printed per episode:
 Then, for a fixed tick in contact (the left hand on the ball), the per-tick plant overhead: the
 signals and Jacobians that touch <| reach reads, two applies and ``plant.step()``, against
 ``mj_step(m, d, substeps)`` from the same state.
-Timing: fastest of ``--repeats`` runs of each (the machine is shared: other processes only
-ever slow a run down); ``--clock process`` times with this process's CPU time instead of wall
+Timing: fastest of ``--repeats`` runs of each episode and of twice as many replays, interleaved
+(the machine is shared: other processes only ever slow a run down); ``--clock process`` times with this process's CPU time instead of wall
 time, which leaves out the time other processes hold the core. Nothing is asserted.
 
     python benchmarks/plant.py [--seeds 0 1 2] [--scene small_front] [--repeats N] [--clock process]
@@ -167,12 +167,11 @@ def report_episodes(checked, plant, scene: str, seeds: list[int], repeats: int) 
         with Recording() as rec:
             wall, ep, ticks = episode(checked, plant, scene, seed)
         final = np.concatenate([plant.data.qpos, plant.data.qvel])
-        walls, bares = [wall], []
-        for _ in range(repeats - 1):
-            walls.append(episode(checked, plant, scene, seed)[0])
-        for _ in range(repeats):
-            bares.append(bare(plant, rec))
+        walls, bares = [wall], [bare(plant, rec)]
         same = np.array_equal(final, np.concatenate([plant.data.qpos, plant.data.qvel]))
+        for _ in range(repeats - 1):  # interleaved, so that both see the same load
+            walls.append(episode(checked, plant, scene, seed)[0])
+            bares += [bare(plant, rec), bare(plant, rec)]
         w, b, steps = min(walls), min(bares), sum(rec.nstep)
         sim = ticks * plant.control_dt
         print(f"  {seed:>4} {str(ep.goal):>5} {ticks:>6} {steps:>6} {w * 1e3:>11.1f} {b * 1e3:>8.1f} "
@@ -247,7 +246,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--scene", default="small_front")
-    ap.add_argument("--repeats", type=int, default=5, help="runs of each episode; fastest kept")
+    ap.add_argument("--repeats", type=int, default=7, help="runs of each episode; fastest kept")
     ap.add_argument("--chunks", type=int, default=60, help="chunks of 20 ticks for the tick figure")
     ap.add_argument("--clock", choices=("wall", "process"), default="wall")
     ap.add_argument("--physics-hz", type=float, default=500.0)
