@@ -4,7 +4,10 @@ Physics runs at ``physics_hz``, control at ``control_hz``; each :meth:`step` com
 motor commands to the position servos and runs the physics substeps. Signals come from the
 robot's own senses: stereo vision of the saturated target (``cbl.sim.vision``), fingertip
 touch sensors, joint encoders. Everything is in the description's robot frame. Names were
-resolved once at load (``cbl.sim.binding``); the tick does no named lookups.
+resolved once at load (``cbl.sim.binding``); the tick does no named lookups. Each signal, image
+Jacobian, x quantity and percept is computed at most once per control tick (controllers,
+predicates and observers ask for the same ones): code that moves the data itself between ticks
+bumps ``_tick`` to have them read again.
 """
 
 from __future__ import annotations
