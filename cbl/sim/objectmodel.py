@@ -53,14 +53,15 @@ class ObjectModel:
         if n < 2:
             return np.full(3, math.nan)
         idx = [(self._n - 1 - i) % HISTORY for i in range(n)]
-        t_last = self._t[idx[0]]
-        keep = [i for i in idx if t_last - self._t[i] <= self.window_s + 1e-9]
-        t = self._t[keep]
-        if t_last - t.min() < 0.5 * self.window_s - 1e-9:
+        times = self._t.tolist()  # (indexing the array per item costs ten times more)
+        t_last = times[idx[0]]
+        keep = [i for i in idx if t_last - times[i] <= self.window_s + 1e-9]
+        if t_last - min([times[i] for i in keep]) < 0.5 * self.window_s - 1e-9:
             return np.full(3, math.nan)
-        x = self._x[keep]
-        tc = t - t.mean()
-        return (tc @ (x - x.mean(axis=0))) / (tc @ tc)
+        t, x = self._t[keep], self._x[keep]
+        tc = t - np.add.reduce(t) / t.size  # t.mean() and x.mean(axis=0), as numpy computes
+        xc = x - np.add.reduce(x, axis=0) / t.size  # them, without their Python wrappers
+        return (tc @ xc) / (tc @ tc)
 
     def features(self) -> dict[str, np.ndarray | str | None]:
         """position, velocity, volume, locale, scale, motion; None where not yet perceived."""
