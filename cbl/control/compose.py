@@ -118,12 +118,12 @@ class Composite:
             if where is not None:
                 g[where] = grad
             phi = p.phi
-            gg = float(grad @ grad)
+            gg = float(grad.dot(grad))
             eps2 = (self.damping * phi) ** 2
             coef = -gain * (phi / max(gg, eps2, _TINY) if pinv else phi)
             if k == 0:  # the highest defined primitive: its term straight into dtau
                 np.multiply(g, coef, out=dtau)
-                norm2 = float(dtau @ dtau)
+                norm2 = float(dtau.dot(dtau))
                 self._finite(norm2)
                 if norm2 > cap2:
                     np.multiply(dtau, math.sqrt(cap2 / norm2), out=dtau)
@@ -137,7 +137,7 @@ class Composite:
                     return dtau
             if i == 0:
                 return dtau
-            c = gg if k == 0 else float(g @ v)
+            c = gg if k == 0 else float(g.dot(v))
             hs[k] = v
             ws[k] = 1.0 / max(c, self.rank_tol * self.rank_tol * gg, eps2, _TINY)
             k += 1
@@ -148,19 +148,19 @@ class Composite:
     def _project(self, g: np.ndarray, k: int) -> np.ndarray:
         """N g into the k-th h buffer, N from the k superiors before it."""
         out, tmp, hs, ws = self._H[k], self._tmp, self._hs, self._ws
-        np.multiply(hs[0], ws[0] * float(hs[0] @ g), out=tmp)
+        np.multiply(hs[0], ws[0] * float(hs[0].dot(g)), out=tmp)
         np.subtract(g, tmp, out=out)
         for j in range(1, k):
-            np.multiply(hs[j], ws[j] * float(hs[j] @ g), out=tmp)
+            np.multiply(hs[j], ws[j] * float(hs[j].dot(g)), out=tmp)
             np.subtract(out, tmp, out=out)
         return out
 
     def _add(self, dtau: np.ndarray, term: np.ndarray, norm2: float, cap2: float) -> float:
         """dtau += term within the step cap: the new |dtau|^2, or -1 once the cap is reached
         (the term was shortened to end on it; lower priorities get nothing)."""
-        tt = float(term @ term)
+        tt = float(term.dot(term))
         self._finite(tt)
-        dt = float(dtau @ term)
+        dt = float(dtau.dot(term))
         room = cap2 - norm2
         if tt + 2.0 * dt <= room:
             np.add(dtau, term, out=dtau)

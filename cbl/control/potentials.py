@@ -45,7 +45,7 @@ class Quadratic:
             _check_jacobian(e, A, grad)
             self._shape = A.shape
         np.matmul(e, A, out=grad)
-        return 0.5 * float(e @ e)
+        return 0.5 * float(e.dot(e))
 
 
 def make_potential(defn: PotentialDef, plant: "Plant", sensor: str, effector: str,

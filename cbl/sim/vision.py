@@ -108,7 +108,7 @@ _dir = np.zeros(3)
 def _first(m: mujoco.MjModel, d: mujoco.MjData, pos: np.ndarray, q: np.ndarray) -> int:
     """The geom a ray from ``pos`` toward ``q`` meets first (-1: none)."""
     np.subtract(q, pos, out=_dir)
-    np.multiply(_dir, 1.0 / math.sqrt(float(_dir @ _dir)), out=_dir)
+    np.multiply(_dir, 1.0 / math.sqrt(float(_dir.dot(_dir))), out=_dir)
     mujoco.mj_ray(m, d, pos, _dir, None, 1, -1, _geomid)
     return int(_geomid[0])
 
