@@ -11,7 +11,7 @@ physics, 100 Hz control). Printed per episode:
   call, so the physics (contacts, solver iterations) is the very same; the replay must end in
   the episode's final state, or the script says so;
 - the ratio episode / bare (target <= 1.5) and the real-time factor (simulated s per wall s);
-- a breakdown from one instrumented run (exclusive timers around the plant's protocol calls,
+- a breakdown from one instrumented run per seed (exclusive timers around the plant's protocol calls,
   the controllers and the predicates): physics (mj_step), plant step (commit, kinematics,
   health, object-model sampling), reset, sensing (x_sat triangulation, occlusion rays, forces,
   Jacobians, context), control math (potentials, composition, predicates), and interpreter
@@ -20,9 +20,10 @@ physics, 100 Hz control). Printed per episode:
 Then, for a fixed tick in contact (the left hand on the ball), the per-tick plant overhead: the
 signals and Jacobians that touch <| reach reads, two applies and ``plant.step()``, against
 ``mj_step(m, d, substeps)`` from the same state.
-Timing: fastest of ``--repeats`` runs of each episode and of twice as many replays, interleaved
-(the machine is shared: other processes only ever slow a run down); ``--clock process`` times with this process's CPU time instead of wall
-time, which leaves out the time other processes hold the core. Nothing is asserted.
+Timing: fastest of ``--repeats`` runs of each episode and of 2 * repeats - 1 replays,
+interleaved (the machine is shared: other processes only ever slow a run down); ``--clock
+process`` times with this process's CPU time instead of wall time, which leaves out the time
+other processes hold the core. Nothing is asserted.
 
     python benchmarks/plant.py [--seeds 0 1 2] [--scene small_front] [--repeats N] [--clock process]
 """
