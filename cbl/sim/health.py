@@ -29,7 +29,7 @@ class Health:
         if self.reason is not None:
             return self.reason
         # MuJoCo itself flags non-finite positions, velocities and accelerations (and resets)
-        if self._numbers.any():
+        if max(self._numbers.tolist()):  # counters >= 0 (ndarray.any() costs a few times more)
             for w, why in self._watched:
                 if self._numbers[w]:
                     self.reason = f"{why} at t={d.time:.3f} s"

@@ -4,7 +4,10 @@ Physics runs at ``physics_hz``, control at ``control_hz``; each :meth:`step` com
 motor commands to the position servos and runs the physics substeps. Signals come from the
 robot's own senses: stereo vision of the saturated target (``cbl.sim.vision``), fingertip
 touch sensors, joint encoders. Everything is in the description's robot frame. Names were
-resolved once at load (``cbl.sim.binding``); the tick does no named lookups.
+resolved once at load (``cbl.sim.binding``); the tick does no named lookups. Each signal, image
+Jacobian, x quantity and percept is computed at most once per control tick (controllers,
+predicates and observers ask for the same ones): code that moves the data itself between ticks
+bumps ``_tick`` to have them read again.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from cbl.sim.model import load_model
 from cbl.sim.motors import Commands
 from cbl.sim.objectmodel import ObjectModel
 from cbl.sim.scenes import Presentation, draw, place, position_at
-from cbl.sim.vision import Blob, Percept, geometric_blobs, percept
+from cbl.sim.vision import Blob, Percept, camera_poses, geometric_blobs, percept
 
 
 class MujocoPlant:
@@ -44,7 +47,7 @@ class MujocoPlant:
         self.n_motor = len(self.b.motors.joints)
         self.control_dt = self.substeps / physics_hz
         self.seed = seed
-        self.commands = Commands(self.b.motors, self.control_dt)
+        self.commands = Commands(self.b.motors, self.control_dt, self.data)
         self.health = Health(self.data)
         v = self.b.vision
         self.object_model = ObjectModel(v.sample_s, v.velocity_window_s, self.b.still_speed,
@@ -72,52 +75,64 @@ class MujocoPlant:
         return self.b.motors.lower[ix], self.b.motors.upper[ix]
 
     def signal(self, sensor: str) -> np.ndarray | None:
-        src = self._source(sensor)
+        memo = self._signals.get(sensor)  # controllers, predicates and observers ask again
+        if memo is not None and memo[0] == self._tick:
+            return memo[1]
+        value = self._read(sensor)
+        self._signals[sensor] = (self._tick, value)
+        return value
+
+    def _read(self, sensor: str) -> np.ndarray | None:
+        src = self.b.sources.get(sensor) or self._source(sensor)
         if src == "touch":
-            tb = self.b.touch[sensor]
             out = self._touch_buf[sensor]
-            np.take(self.data.sensordata, tb.adr, out=out)
-            return out if out.max() >= self.b.contact_n else None
+            self._sensordata.take(self.b.touch[sensor].adr, out=out)
+            return out if _any_at_least(out.tolist(), self.b.contact_n) else None
         if src == "joints":
             ix = self.b.effectors[self.b.joint_sensor[sensor]].motors
-            return np.take(self.commands.measured(self.data), ix, out=self._joint_buf[sensor])
+            return self.commands.measured(self.data).take(ix, out=self._joint_buf[sensor])
         p = self.percept()
         if src == "stereo":
             if p.x is None:
                 return None
-            np.multiply(self.b.signs, p.x, out=self._x_buf)
-            return self._x_buf
+            return np.multiply(self.b.signs, p.x, out=self._view_buf[sensor])
         blob = (p.left, p.right)[self.b.image_camera[sensor]]
         if blob is None:
             return None
-        self._q_buf[0], self._q_buf[1] = blob.u, blob.v
-        return self._q_buf
+        out = self._view_buf[sensor]
+        out[0], out[1] = blob.u, blob.v
+        return out
 
     def signal_jacobian(self, sensor: str, effector: str) -> np.ndarray | None:
-        src = self._source(sensor)
-        self._effector(effector)
+        src = self.b.sources.get(sensor) or self._source(sensor)
+        if effector not in self.b.effectors:
+            self._effector(effector)
         if src in ("touch", "joints"):
             return self._constant_jac.get((sensor, effector))
         if src == "stereo":
             return None  # no motor of the robot moves the target
-        return self._image_jacobian(sensor, effector)
+        memo = self._image_jac.get((sensor, effector))
+        if memo is None or memo[0] != self._tick:
+            memo = self._image_jac[(sensor, effector)] = (
+                self._tick, self._image_jacobian(sensor, effector))
+        return memo[1]
 
     def quantity(self, effector: str, type_: str) -> tuple[np.ndarray, np.ndarray] | None:
-        eb = self._effector(effector)
+        eb = self.b.effectors.get(effector) or self._effector(effector)
         if type_ == "theta":
-            q = np.take(self.commands.measured(self.data), eb.motors, out=self._theta_buf[effector])
+            q = self.commands.measured(self.data).take(eb.motors, out=self._theta_buf[effector])
             return q, self._eye[effector]
         if type_ != "x" or not eb.sites:
             return None
         x, J = self._x_quantity[effector]
         if self._x_stamp.get(effector) != self._tick:
-            dofs = self._dofs[effector]
+            m, d, jacp, dofs = self.model, self.data, self._jacp, self._dofs[effector]
             for i, site in enumerate(eb.sites):
-                mujoco.mj_jacSite(self.model, self.data, self._jacp, None, site)
+                mujoco.mj_jacSite(m, d, jacp, None, site)
                 block = J[3 * i:3 * i + 3]
-                np.take(self._jacp, dofs, axis=1, out=block)
+                jacp.take(dofs, axis=1, out=block)
                 block *= self._signs_col
-                np.multiply(self.b.signs, self.data.site_xpos[site], out=x[3 * i:3 * i + 3])
+                np.multiply(self.b.signs, self._site_xpos[site], out=x[3 * i:3 * i + 3])
             self._x_stamp[effector] = self._tick
         return x, J
 
@@ -187,13 +202,15 @@ class MujocoPlant:
         if self._percept_tick == self._tick:
             return self._percept
         blobs: tuple[Blob | None, Blob | None] = (None, None)
+        poses = camera_poses(self.data, self.b.vision)
         if self.presentation is not None:
             ob = self.b.objects[self.presentation.object]
             if self._eyes is not None:
                 blobs = self._eyes.blobs(self.data)
             else:
-                blobs = geometric_blobs(self.model, self.data, self.b.vision, ob, self._noise)
-        self._percept = percept(self.data, self.b.vision, blobs)
+                blobs = geometric_blobs(self.model, self.data, self.b.vision, ob, self._noise,
+                                        poses)
+        self._percept = percept(self.data, self.b.vision, blobs, poses)
         self._percept_tick = self._tick
         return self._percept
 
@@ -228,9 +245,7 @@ class MujocoPlant:
         self.object_model.record(self.time, x, p.radius)
 
     def _image_jacobian(self, sensor: str, effector: str) -> np.ndarray | None:
-        eb = self.b.effectors[effector]
-        moved = np.isin(eb.motors, self.b.vision.moved_by)
-        if not moved.any():
+        if not self._moves_cameras[effector]:
             return None
         c = self.b.vision.cameras[self.b.image_camera[sensor]]
         p = self.percept()
@@ -242,8 +257,9 @@ class MujocoPlant:
         target = p.x if p.x is not None else pos + self.b.vision.nominal_depth * np.array(
             cam.ray(c.f, c.width, c.height, d.cam_xmat[c.id], blob.u, blob.v))
         mujoco.mj_jac(m, d, self._jacp, self._jacr, pos, c.body)
-        dofs = self.b.motors.dofadr[eb.motors]
-        return cam.image_jacobian(c.f, pos, mat, target, self._jacp[:, dofs], self._jacr[:, dofs])
+        dofs = self._dofs[effector]
+        return cam.image_jacobian(c.f, pos, mat, target, self._jacp.take(dofs, axis=1),
+                                  self._jacr.take(dofs, axis=1))
 
     # --- set-up -----------------------------------------------------------------------------
 
@@ -266,8 +282,8 @@ class MujocoPlant:
         self._jacp = np.zeros((3, nv))
         self._jacr = np.zeros((3, nv))
         self._signs_col = self.b.signs[:, None].copy()
-        self._x_buf = np.zeros(3)
-        self._q_buf = np.zeros(2)
+        self._view_buf = {s: np.zeros(3 if src == "stereo" else 2)  # one per sensor: memoized
+                          for s, src in self.b.sources.items() if src in ("stereo", "image")}
         self._touch_buf = {s: np.zeros(tb.adr.size) for s, tb in self.b.touch.items()}
         self._joint_buf = {s: np.zeros(self.b.effectors[e].motors.size)
                            for s, e in self.b.joint_sensor.items()}
@@ -278,10 +294,16 @@ class MujocoPlant:
                             for e, eb in self.b.effectors.items() if eb.sites}
         self._x_stamp: dict[str, int] = {}
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
+        self._moves_cameras = {e: bool(np.isin(eb.motors, self.b.vision.moved_by).any())
+                               for e, eb in self.b.effectors.items()}
         self._constant_jac = self._constant_jacobians()
         self._preshapes = [Preshape(self.n_motor, eb.motors, *eb.preshape)
                            for eb in self.b.effectors.values() if eb.preshape is not None]
         self._tick = 0
+        self._signals: dict[str, tuple[int, np.ndarray | None]] = {}  # sensor -> (tick, value)
+        self._image_jac: dict[tuple[str, str], tuple[int, np.ndarray | None]] = {}
+        d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
+        self._sensordata, self._site_xpos = d.sensordata, d.site_xpos
         self._percept_tick = -1
         self._percept = Percept(None, None, None, math.nan)
 
@@ -332,6 +354,11 @@ class Preshape:
         elif 0 < hit < self.n and self.on:
             commands.preset(self.ix, self.home)
             self.on = False
+
+
+def _any_at_least(values: list[float], level: float) -> bool:
+    """max(values) >= level as numpy says it: False when any value is nan."""
+    return max(values) >= level and not any(v != v for v in values)
 
 
 def _substeps(physics_hz: float, control_hz: float) -> int:
