@@ -165,9 +165,13 @@ class MujocoPlant:
             self._remember(self.percept())
 
     def context(self) -> Mapping[str, np.ndarray | str | None]:
-        p = self.percept()
-        if p.x is not None:
-            self._remember(p)
+        """The object model's features, with this tick's percept in it (recorded once per
+        tick however often the context is read: a program with features in its state reads
+        it every tick, and the velocity fit must not see one instant many times)."""
+        if self._remembered != self._tick:
+            p = self.percept()
+            if p.x is not None:
+                self._remember(p)
         return self.object_model.features()
 
     def reset(self, scene: str | None, seed: int) -> None:
@@ -241,6 +245,7 @@ class MujocoPlant:
             shape.drive(self.commands, indices)
 
     def _remember(self, p: Percept) -> None:
+        self._remembered = self._tick
         x = None if p.x is None else self.b.signs * p.x
         self.object_model.record(self.time, x, p.radius)
 
@@ -305,6 +310,7 @@ class MujocoPlant:
         d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
         self._sensordata, self._site_xpos = d.sensordata, d.site_xpos
         self._percept_tick = -1
+        self._remembered = -1  # the tick whose percept the object model holds
         self._percept = Percept(None, None, None, math.nan)
 
     def _constant_jacobians(self) -> dict[tuple[str, str], np.ndarray]:
