@@ -3,6 +3,7 @@ interpreter (cbl.control, cbl.runtime)."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from cbl.kinematic import KinematicPlant
@@ -88,3 +89,29 @@ def test_an_engaged_controller_is_kept_by_the_next_action(programs_dir):
         [(t.action_text, t.binding) for t in top]
     composite = [t for t in top if t.action_text != "touch(f, hand)"]
     assert composite[0].binding[1] == ("x_sat", "arm_left")  # tried first, and failed
+
+
+def test_every_option_tried_is_recorded_in_the_context_of_the_first_choice(by_hand):
+    """The large ball, one hand at a time: the left hand pushes the ball away and fails, then
+    the right one is tried on the displaced ball, and so on. Every outcome answers the same
+    question (which hand, for this ball as it was when the choice was first made), so all are
+    recorded with that context, not where the ball had been pushed to."""
+    from cbl.runtime.binding import CyclingBinder
+
+    class Recording(CyclingBinder):
+        def __init__(self, robot):
+            super().__init__(robot)
+            self.outcomes = []
+
+        def record(self, action, context, binding, success):
+            self.outcomes.append((action.text, dict(context), binding, success))
+
+    binder = Recording(by_hand.robot)
+    plant = KinematicPlant(by_hand.robot)
+    Interpreter(by_hand, plant, binder=binder).run_episode(
+        "reach_touch_by_hand", scene="large_center", only=["arm_left", "hand_left", "arm_right", "hand_right"])
+    composite = [o for o in binder.outcomes if "<|" in o[0]]
+    assert {o[2][1][1] for o in composite} == {"arm_left", "arm_right"}  # both were tried
+    first = composite[0][1]["position"]
+    assert all(list(o[1]["position"]) == list(first) for o in composite)
+    assert np.linalg.norm(plant.context()["position"] - first) > 0.05  # the ball did move

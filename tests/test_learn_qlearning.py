@@ -204,3 +204,20 @@ def test_the_running_action_wins_ties_after_the_start_policy():
     assert t.choose(("X",), running=2) == 0  # a better value is not a tie
     picks = {t.choose(("Y",)) for _ in range(40)}
     assert picks == {0, 1, 2}  # no running action: the seeded coin
+
+
+def test_a_learned_policy_judges_the_declared_transition_by_its_values():
+    from cbl.learn.declarative import QPolicy
+    from cbl.runtime.results import Transition
+
+    def t(state, nxt, reward=0.0, terminal=False):
+        return Transition("p", 0, state, 0, "a", (), nxt, reward, 1, 0.0, terminal, "state")
+
+    q = QTable(2, 0.5, 0.8, 0.0, np.random.default_rng(0))
+    pol = QPolicy(q)
+    assert pol.judge(t(("A",), ("B",)), None) is None  # no values yet: no opinion
+    assert pol.judge(t(("A",), ("B",), reward=1.0, terminal=True), None) is True
+    q.update(("B",), 0, 1.0, ("G",), True)  # B leads to reward
+    assert pol.judge(t(("A",), ("B",)), None) is True  # toward value
+    assert pol.judge(t(("B",), ("A",)), True) is False  # away from it, converged or not
+    assert pol.judge(t(("B",), ("B",)), False) is False  # no change
