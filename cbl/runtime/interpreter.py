@@ -451,9 +451,9 @@ class Interpreter:
         learned one judges by its values whether the step went where it should, and has no
         opinion while its values cannot tell (the paper's concurrent learner, who "does not
         know if this is due to having a poor declarative or poor procedural policy"), which
-        leaves the binding in place. A binding also fails when one of its controllers loses
-        the reference it had (contact made, then lost: the hand pushed the object away),
-        which fails every binding in progress that uses that controller.
+        leaves the binding in place. A binding also fails at its ``LOSSES_TO_FAIL``-th loss of
+        a reference it had (contact made, then lost: the hand pushed the object away); a
+        controller's failure fails every binding in progress that uses that controller.
 
         The outcome is recorded with the context seen when the action's first binding of the
         episode had a reference (the object as it was when the choice was put to the test,
