@@ -125,3 +125,19 @@ def test_servos_hold_the_home_posture_for_two_seconds(model):
     assert np.max(np.abs(d.qpos[adr] - q0[adr])) < 0.01
     assert np.max(np.abs(d.qvel[model.jnt_dofadr[hinge]])) < 1e-3
     assert all(w.number == 0 for w in d.warning)
+
+
+@pytest.mark.parametrize("edit,message", [
+    ("left_f1_flex = -0.8,", r"key 'effectors\.arm_both\.mujoco\.preshape': 'left_f1_flexx' is not a motor "
+                             r"joint; did you mean left_f1_flex"),
+    ("left_f2_flex = -0.8,", r"preshape\.left_f2_flex': -9 is outside the joint's range -1\.5\.\.0\.7"),
+])
+def test_a_bad_preshape_is_one_resource_error(dexter, tmp_path, edit, message):
+    d = _copy_robot(dexter, tmp_path)
+    toml = d / "robot.toml"
+    bad = {"left_f1_flex = -0.8,": "left_f1_flexx = -0.8,", "left_f2_flex = -0.8,": "left_f2_flex = -9,"}[edit]
+    text = toml.read_text()
+    assert edit in text
+    toml.write_text(text.replace(edit, bad, 1))
+    with pytest.raises(CblResourceError, match=message):
+        bind(load_robot(d), load_model(d / "dexter.xml"))
