@@ -28,3 +28,23 @@ def test_core_runs_without_mujoco_and_rerun():
     out = subprocess.run([sys.executable, "-c", CODE, str(prog)], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert "pure ok" in out.stdout
+
+
+LAYERS = r"""
+import sys
+sys.modules['cbl.learn'] = None  # the runtime runs hand-written programs without learning
+from cbl.lang.load import load_program
+from cbl.runtime.interpreter import Interpreter
+from cbl.testing.planar import PlanarPlant
+c = load_program(sys.argv[1])
+ep = Interpreter(c, PlanarPlant(c.robot)).run_episode('reach_touch', scene='front', seed=1)
+assert ep.goal and ep.reward == 1.0, ep
+print('layers ok')
+"""
+
+
+def test_the_runtime_does_not_depend_on_learning():
+    prog = Path(__file__).parent / "programs" / "planar.cbl"
+    out = subprocess.run([sys.executable, "-c", LAYERS, str(prog)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "layers ok" in out.stdout

@@ -1,10 +1,5 @@
-"""Rewards, goals and the paper's figure of merit.
-
-Reward (LANGUAGE.md s.5, control-basis notes): ``reward R at PATTERN`` pays R on each transition
-*into* a matching state, that is from a state that does not match to one that does (the notes'
-"+1 on entering a goal state from a non-goal state"); staying inside a rewarded region pays
-nothing, so no policy can farm a reward by idling in it. Several lines add up. A program with
-no ``reward`` line gets 1 on entering any of its goals (else Q-learning would learn nothing).
+"""The paper's figure of merit (the reward rule itself is the runtime's:
+:class:`cbl.runtime.reward.RewardFunction`, re-exported here).
 
 Figure of merit (paper s.4.3.1, Fig. 5): the average reward per state transition of an episode,
 ``reward_per_transition(total, transitions)``, normalised by the optimal policy's value for the
@@ -25,34 +20,11 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable
 
 from cbl.errors import CblDataError
-from cbl.lang.checked import PatternDef, ProgramDef
 from cbl.learn import jsoncheck as jc
+from cbl.runtime.reward import RewardFunction
 
-State = tuple[str, ...]
-
-
-@dataclass(frozen=True)
-class RewardFunction:
-    """R(s, s') and the goal test of one program."""
-
-    rewards: tuple[tuple[float, PatternDef], ...]
-    goals: tuple[PatternDef, ...]
-
-    @classmethod
-    def of(cls, program: ProgramDef) -> RewardFunction:
-        if program.rewards:
-            rewards = tuple((float(r.value), r.pattern) for r in program.rewards)
-        else:
-            rewards = tuple((1.0, g) for g in program.goals)
-        return cls(rewards, tuple(program.goals))
-
-    def __call__(self, state: State, next_state: State) -> float:
-        """The reward of the transition ``state -> next_state``."""
-        return sum((r for r, p in self.rewards if p.matches(next_state) and not p.matches(state)),
-                   0.0)
-
-    def is_goal(self, state: State) -> bool:
-        return any(g.matches(state) for g in self.goals)
+__all__ = ["RewardFunction", "reward_per_transition", "optimal_reward_per_transition",
+           "normalised", "Optimum", "best_per_scene"]
 
 
 def reward_per_transition(total_reward: float, transitions: int) -> float:

@@ -26,13 +26,13 @@ from cbl.lang.checked import (
     ProgramAction,
     ProgramDef,
 )
-from cbl.learn.reward import RewardFunction
 from cbl.runtime.binding import Binder, CyclingBinder, compatible_bindings
 from cbl.runtime.observer import Observer, Observers, PrimitiveSample, TickView
 from cbl.runtime.params import RunParams
 from cbl.runtime.plant import Plant
 from cbl.runtime.policy import DeclarativePolicy, RulePolicy
 from cbl.runtime.predicates import CONVERGED, MOVING, UNDEFINED, UNKNOWN, Predicate
+from cbl.runtime.reward import RewardFunction
 from cbl.runtime.results import Binding, EpisodeResult, ProgramResult, State, Transition
 
 
