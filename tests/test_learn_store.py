@@ -185,3 +185,12 @@ def test_check_program():
         check_program(d, "saccade_track")
     with pytest.raises(CblDataError, match="another version"):
         check_program(d, "reach_touch", source_hash(SOURCE + "# edited\n"))
+
+
+def test_a_trial_file_that_cannot_be_written_says_so(tmp_path):
+    from cbl.learn.trial import save_trial
+
+    blocker = tmp_path / "trials"
+    blocker.write_text("a file where the folder should be")
+    with pytest.raises(CblDataError, match="cannot write the trial file"):
+        save_trial(blocker / "trial-000.json", {"format": "cbl-trial"})

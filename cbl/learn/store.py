@@ -122,13 +122,14 @@ def check_program(policy: dict[str, Any], program: str, file_hash: str | None = 
                            f"({meta['file_hash'][:19]}..., now {file_hash[:19]}...)")
 
 
-def write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file, fsync and rename: all or nothing."""
+def write_atomic(path: Path, data: bytes, what: str = "policy file") -> None:
+    """Write ``data`` to ``path`` through a temporary file, fsync and rename: all or nothing.
+    ``what`` names the file in an error (``cannot write the policy file: ...``)."""
     folder = path.parent if str(path.parent) else Path(".")
     try:
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
     except OSError as e:
-        raise CblDataError(f"{path}: cannot write the policy file: {e.strerror or e}") from None
+        raise CblDataError(f"{path}: cannot write the {what}: {e.strerror or e}") from None
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -141,7 +142,7 @@ def write_atomic(path: Path, data: bytes) -> None:
         except OSError:
             pass
         if isinstance(e, OSError):
-            raise CblDataError(f"{path}: cannot write the policy file: {e.strerror or e}") from None
+            raise CblDataError(f"{path}: cannot write the {what}: {e.strerror or e}") from None
         raise
     _fsync_folder(folder)
 

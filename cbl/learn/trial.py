@@ -296,8 +296,11 @@ def trial_doc(plan: Plan, learner: Learner, records: list[EpisodeRecord], *, don
 
 
 def save_trial(path: Path, doc: dict[str, Any]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(path, json.dumps(doc, allow_nan=False).encode("utf-8"))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise CblDataError(f"{path}: cannot write the trial file: {e.strerror or e}") from None
+    write_atomic(path, json.dumps(doc, allow_nan=False).encode("utf-8"), "trial file")
 
 
 def load_trial(path: Path) -> dict[str, Any]:
