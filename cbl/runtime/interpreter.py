@@ -47,12 +47,12 @@ def controller_key(potential: str, sensor: str, effector: str) -> str:
 class _Cycle:
     """Cycle-through state of one abstract action within one episode."""
 
+    action: ControllerAction
     current: Binding | None = None
     failed: set[Binding] = field(default_factory=set)
     pending: bool = False
     succeeded: bool = False
     context: dict[str, object] | None = None  # the context the current binding is judged in
-    action: ControllerAction | None = None
     losses: int = 0  # times the current binding lost a reference it had
 
 
@@ -411,7 +411,7 @@ class Interpreter:
                                   + (f" within only {sorted(self.only)}" if self.only else ""))
         if len(compatible) == 1:
             return compatible[0]
-        cyc = self._cycles.setdefault(action.text, _Cycle(action=action))
+        cyc = self._cycles.setdefault(action.text, _Cycle(action))
         if cyc.current is not None and (cyc.pending or cyc.succeeded) \
                 and self._keeps_engaged(run, action, cyc.current):
             return cyc.current
@@ -519,18 +519,9 @@ class Interpreter:
 
     def _judge_pending(self) -> None:
         """At the end of an episode, a binding still in progress is judged by its predicates."""
-        for text, cyc in self._cycles.items():
+        for cyc in self._cycles.values():
             if cyc.pending and cyc.current is not None:
-                action = self._action_by_text(text)
-                if action is not None:
-                    self._judge(action, cyc.current, "budget")
-
-    def _action_by_text(self, text: str) -> ControllerAction | None:
-        for prog in self.checked.programs.values():
-            for a in prog.actions:
-                if isinstance(a, ControllerAction) and a.text == text:
-                    return a
-        return None
+                self._judge(cyc.action, cyc.current, "budget")
 
 
 def _plain(context: Mapping[str, object]) -> dict[str, object]:
