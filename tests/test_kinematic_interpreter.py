@@ -115,3 +115,77 @@ def test_every_option_tried_is_recorded_in_the_context_of_the_first_choice(by_ha
     first = composite[0][1]["position"]
     assert all(list(o[1]["position"]) == list(first) for o in composite)
     assert np.linalg.norm(plant.context()["position"] - first) > 0.05  # the ball did move
+
+
+class _Recording:
+    """A cycling binder that keeps every outcome it is told."""
+
+    def __new__(cls, robot):
+        from cbl.runtime.binding import CyclingBinder
+
+        class Recording(CyclingBinder):
+            def __init__(self, robot):
+                super().__init__(robot)
+                self.outcomes = []
+
+            def record(self, action, context, binding, success):
+                self.outcomes.append((action.text, binding, success))
+
+        return Recording(robot)
+
+
+def test_contact_made_then_lost_is_one_failure_not_a_success(by_hand):
+    """One hand on the large ball makes contact and then loses it as the ball rolls away. A
+    policy that judges contact a step in the right direction (as a learned one does, by its
+    values) first passes that hand, but for psi the hand failed there: no success is recorded
+    for it."""
+    from cbl.runtime.policy import RulePolicy
+
+    class ContactIsProgress(RulePolicy):
+        def judge(self, t, by_predicates):
+            if t.state[2] not in "01" and t.next_state[2] in "01":
+                return True
+            return by_predicates
+
+    binder = _Recording(by_hand.robot)
+    plant = KinematicPlant(by_hand.robot)
+    ep = Interpreter(by_hand, plant, binder=binder,
+                     policies={"reach_touch_by_hand": ContactIsProgress()}).run_episode(
+        "reach_touch_by_hand", scene="large_center", only=["arm_left", "hand_left", "arm_right", "hand_right"])
+    states = [t.next_state for t in ep.result.transitions if t.depth == 0]
+    assert not ep.goal and any(s[2] in "01" for s in states)  # contact was made, and lost
+    composite = [o for o in binder.outcomes if "<|" in o[0]]
+    assert composite and not any(ok for _, _, ok in composite), composite
+
+
+SHORT = """robot dexter
+potential reach : x -> theta = quadratic()
+potential touch : f -> theta = quadratic(reference = 2.0)
+program short {
+    actions { reach(x, arm)   touch(f, hand) <| reach(x, arm) }
+    state (reach, touch)
+    policy {
+        (X, X) => reach(x, arm)
+        (_, _) => touch(f, hand) <| reach(x, arm)
+    }
+    goal (_, 1)
+    limit 12
+}
+"""
+
+
+def test_a_reach_that_converged_short_is_a_failure_once_another_hand_touches(programs_dir):
+    """On the right-hand ball the left arm (first in the cycling order) reaches and converges
+    short of it: by its predicates the reach made its transition, but the touch that ends the
+    run is the right hand's, so psi learns that the left arm failed there."""
+    from cbl.lang.load import check_text
+
+    checked = check_text(SHORT, "<test>", base_dir=programs_dir)
+    binder = _Recording(checked.robot)
+    ep = Interpreter(checked, KinematicPlant(checked.robot), binder=binder).run_episode(
+        "short", scene="small_right")
+    assert ep.goal
+    reach = [(b, ok) for text, b, ok in binder.outcomes if text == "reach(x, arm)"]
+    assert reach and all(b == (("x_sat", "arm_left"),) and not ok for b, ok in reach), reach
+    won = [b for text, b, ok in binder.outcomes if ok]
+    assert won and all(("x_sat", "arm_right") in b for b in won), binder.outcomes

@@ -138,6 +138,8 @@ class Interpreter:
         self._composites: dict[tuple[str, Binding], Composite] = {}
         self._cycles: dict[str, _Cycle] = {}
         self._had_reference: set[str] = set()  # controllers that have had a reference this episode
+        self._earned: set[str] = set()  # controllers engaged at a rewarded or goal transition
+        self._wins: list[tuple[ControllerAction, dict[str, object], Binding]] = []
         self._rewards: dict[str, RewardFunction] = {}
         self._compatible: dict[tuple[str, frozenset[str] | None], list[Binding]] = {}
         self._stack: list[_Run] = []
@@ -175,6 +177,8 @@ class Interpreter:
         self._predicates.clear()
         self._cycles.clear()
         self._had_reference.clear()
+        self._earned.clear()
+        self._wins.clear()
         self._transitions = []
         self.ticks = 0
         self._stop = False
@@ -259,7 +263,11 @@ class Interpreter:
             reason = self._run_controller(run, action, binding, state)
         next_state = run.state()
         reward = self._reward_of(program)(state, next_state)
-        terminal = any(g.matches(next_state) for g in program.goals) or reason == "plant"
+        goal = any(g.matches(next_state) for g in program.goals)
+        terminal = goal or reason == "plant"
+        if reward > 0.0 or goal:
+            self._earned.update(k for k in run.current.values()
+                                if k in self._predicates and self._predicates[k].symbol in (MOVING, CONVERGED))
         t = Transition(program.name, run.depth, state, index, action.text, binding, next_state,
                        float(reward), self.ticks - t0, float(self.plant.time), terminal, reason)
         if isinstance(action, ControllerAction):
@@ -415,6 +423,7 @@ class Interpreter:
         if cyc.current is not None and (cyc.pending or cyc.succeeded) \
                 and self._keeps_engaged(run, action, cyc.current):
             return cyc.current
+        self._settle(cyc)
         ranking = [b for b in self.binder.rank(action, self.plant.context(), self.only) if b in compatible]
         ranking = ranking or compatible
         fresh = [b for b in ranking if b not in cyc.failed]
@@ -484,8 +493,7 @@ class Interpreter:
             by_predicates = None
         ok = verdict(by_predicates) if verdict is not None else by_predicates
         if ok is True and not cyc.succeeded:
-            cyc.succeeded, cyc.pending = True, False
-            self.binder.record(action, cyc.context, binding, True)
+            cyc.succeeded, cyc.pending = True, False  # recorded when it is let go (_settle)
         elif ok is False:
             cyc.succeeded = False
             self._fail(cyc)
@@ -493,6 +501,26 @@ class Interpreter:
                 self._fail_using({k for k, x in zip(keys, symbols) if x != CONVERGED})
         elif ok is None and not cyc.succeeded:
             cyc.pending = True
+
+    def _settle(self, cyc: _Cycle) -> None:
+        """A binding that made its declared transition and is let go without having failed
+        since (another binding is chosen, or the episode ends) is kept for the episode's end.
+        Not recorded at once: a one-handed reach that makes contact with the large ball
+        succeeds at that step and fails when the ball rolls away; that is one failure, not a
+        success and a failure."""
+        if cyc.succeeded and cyc.current is not None and cyc.current not in cyc.failed:
+            self._wins.append((cyc.action, cyc.context or {}, cyc.current))
+        cyc.succeeded = False
+
+    def _record_wins(self) -> None:
+        """At the end of an episode, each binding kept by :meth:`_settle` is recorded: a success
+        when its controllers were engaged when the program earned a reward or reached its goal,
+        a failure otherwise (a right arm that converged short of a ball on the left made the
+        step it was judged by, but the touch came from the left hand, or not at all)."""
+        for action, context, binding in self._wins:
+            keys = {controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, binding)}
+            self.binder.record(action, context, binding, keys <= self._earned)
+        self._wins.clear()
 
     def _fail(self, cyc: _Cycle) -> None:
         cyc.failed.add(cyc.current)
@@ -518,10 +546,14 @@ class Interpreter:
                     self._fail(cyc)
 
     def _judge_pending(self) -> None:
-        """At the end of an episode, a binding still in progress is judged by its predicates."""
+        """At the end of an episode, a binding still in progress is judged by its predicates,
+        and every success not failed since is recorded."""
         for cyc in self._cycles.values():
             if cyc.pending and cyc.current is not None:
                 self._judge(cyc.action, cyc.current, "budget")
+        for cyc in self._cycles.values():
+            self._settle(cyc)
+        self._record_wins()
 
 
 def _plain(context: Mapping[str, object]) -> dict[str, object]:
