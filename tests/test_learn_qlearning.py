@@ -206,6 +206,25 @@ def test_the_running_action_wins_ties_after_the_start_policy():
     assert picks == {0, 1, 2}  # no running action: the seeded coin
 
 
+def test_an_action_that_changed_nothing_is_avoided_among_equals():
+    """The running action is kept among equals only while it moves the state: one whose last
+    step left the state as it was goes last, and the coin decides among the others."""
+    from cbl.learn.declarative import QPolicy
+    from cbl.runtime.results import Transition
+
+    t = QTable(3, 0.5, 0.9, 0.0, np.random.default_rng(0))
+    assert {t.choose(("X",), avoid=1) for _ in range(40)} == {0, 2}
+    t.update(("X",), 1, 1.0, ("1",), True)
+    assert t.choose(("X",), avoid=1) == 1  # a better value is not a tie
+    policy = QPolicy(QTable(3, 0.5, 0.9, 0.0, np.random.default_rng(0)), learning=False)
+    stay = Transition("p", 0, ("1",), 2, "a", (), ("1",), 0.0, 1, 0.0, False, "settled")
+    move = Transition("p", 0, ("1",), 2, "a", (), ("0",), 0.0, 1, 0.0, False, "state")
+    policy.observe(stay)
+    assert 2 not in {policy.choose(None, ("Y",)) for _ in range(40)}
+    policy.observe(move)
+    assert {policy.choose(None, ("Y",)) for _ in range(20)} == {2}
+
+
 def test_a_learned_policy_judges_the_declared_transition_by_its_values():
     from cbl.learn.declarative import QPolicy
     from cbl.runtime.results import Transition

@@ -30,21 +30,26 @@ class QPolicy:
     program when ``learning``.
 
     Among actions of equal value the running one (the last this run of the program took) is
-    kept: an action is continued until something tells it apart. So where the values do not
-    yet distinguish ``touch`` from ``touch <| reach`` in (X, 0, 0), the ``touch <| reach`` that
-    made the contact keeps running (the paper's Fig. 4), instead of a coin deciding."""
+    kept while it makes progress: an action is continued until something tells it apart. So
+    where the values do not yet distinguish ``touch`` from ``touch <| reach`` in (X, 0, 0), the
+    ``touch <| reach`` that made the contact keeps running (the paper's Fig. 4), instead of a
+    coin deciding. An action whose last step left the state as it was is not preferred but
+    avoided among equals: repeating what did nothing (``touch`` with no contact in (1, 1, -))
+    is what the table cannot yet rule out, so another action of equal value goes first."""
 
     def __init__(self, table: QTable, *, explore: bool = True, learning: bool = True):
         self.table = table
         self.explore = explore
         self.learning = learning
-        self.running: int | None = None
+        self.running: int | None = None  # the last action, when it changed the state
+        self.stalled: int | None = None  # the last action, when it did not
 
     def begin(self, program: ProgramDef) -> None:
-        self.running = None
+        self.running = self.stalled = None
 
     def choose(self, program: ProgramDef, state: State) -> int | None:
-        return self.table.choose(state, explore=self.explore, running=self.running)
+        return self.table.choose(state, explore=self.explore, running=self.running,
+                                 avoid=self.stalled)
 
     def judge(self, t: Transition, by_predicates: bool | None) -> bool | None:
         """The declared transition is the one toward value: a step that earned reward, or moved
@@ -60,6 +65,7 @@ class QPolicy:
         return after > before
 
     def observe(self, t: Transition) -> None:
-        self.running = t.action
+        moved = t.next_state != t.state
+        self.running, self.stalled = (t.action, None) if moved else (None, t.action)
         if self.learning:
             self.table.update(t.state, t.action, t.reward, t.next_state, t.terminal)

@@ -63,10 +63,11 @@ class QTable:
         preferred = self._preferred(state, best)
         return preferred if preferred is not None else int(best[0])
 
-    def choose(self, state: State, *, explore: bool = True, running: int | None = None) -> int:
+    def choose(self, state: State, *, explore: bool = True, running: int | None = None,
+               avoid: int | None = None) -> int:
         """Epsilon-greedy: with probability epsilon (when ``explore``) a uniformly random action,
         else a greedy one; ties go to the starting policy's action, then to the ``running``
-        action, else to a seeded random one."""
+        action, else to a seeded random one other than ``avoid`` (when another is tied)."""
         if explore and self.epsilon > 0.0 and self.rng.random() < self.epsilon:
             return int(self.rng.integers(self.n_actions))
         best = self._best(state)
@@ -75,6 +76,8 @@ class QTable:
             return preferred
         if running is not None and running in best:
             return int(running)
+        if avoid is not None and len(best) > 1:
+            best = best[best != avoid]
         return int(best[0]) if len(best) == 1 else int(self.rng.choice(best))
 
     def policy(self) -> dict[State, int]:
