@@ -70,9 +70,9 @@ def test_one_push_sends_the_free_ball_away_and_it_rolls_to_a_stop():
 
 def test_opposed_pushes_squeeze_the_ball_to_their_balance():
     ball = free_ball()
-    # equal pushes from both sides: it stays
-    step_ball(ball, [Push(0.0, 1.0, 6.0, 3.0, 0.1, 0.0, 1000.0),
-                     Push(0.0, -1.0, 6.0, 3.0, 0.1, 0.0, 1000.0)], 0.5, 2.0, DT)
+    # equal pushes from both sides, the palms still: it stays
+    step_ball(ball, [Push(0.0, 1.0, 6.0, 3.0, 0.0, 0.0, 1000.0),
+                     Push(0.0, -1.0, 6.0, 3.0, 0.0, 0.0, 1000.0)], 0.5, 2.0, DT)
     assert np.allclose(ball.position, [0.5, 0.0, 0.75]) and not ball.velocity.any()
     # the stronger push moves it toward the weaker hand, to where the linearised pushes balance
     step_ball(ball, [Push(0.0, 1.0, 6.0, 3.0, 0.0, 0.0, 1000.0),
@@ -80,11 +80,21 @@ def test_opposed_pushes_squeeze_the_ball_to_their_balance():
     assert np.isclose(ball.position[1], 2.0 / 2000.0) and ball.position[0] == 0.5
 
 
-def test_a_squeeze_leaves_the_ball_free_across_its_axis():
+def test_a_squeeze_grips_across_its_axis_within_friction_and_slips_beyond():
     ball = free_ball()
+    # pushes 17 degrees off the axis: within the pads' friction cone (tan 17 deg < 0.7), held
     tilted = [Push(0.3, 0.954, 6.0, 3.0, 0.0, 0.0, 1000.0), Push(0.3, -0.954, 6.0, 3.0, 0.0, 0.0, 1000.0)]
     step_ball(ball, tilted, 0.5, 2.0, DT)
-    assert ball.velocity[0] > 0 and abs(ball.velocity[1]) < 1e-12  # pushed forward, not sideways
+    assert not ball.velocity.any()
+    # the palms carrying it together across the axis: it goes with them
+    carried = [Push(0.0, 1.0, 6.0, 3.0, 0.1, 0.0, 1000.0), Push(0.0, -1.0, 6.0, 3.0, 0.1, 0.0, 1000.0)]
+    step_ball(ball, carried, 0.5, 2.0, DT)
+    assert np.allclose(ball.velocity, [0.1, 0.0, 0.0])
+    # a strong push off the axis against a weak one: beyond the grip it slips forward
+    ball = free_ball()
+    slipping = [Push(0.3, 0.954, 6.0, 3.0, 0.0, 0.0, 1000.0), Push(0.0, -1.0, 1.0, 3.0, 0.0, 0.0, 1000.0)]
+    step_ball(ball, slipping, 0.5, 2.0, DT)
+    assert ball.velocity[0] > 0
     side = [Push(0.0, 1.0, 6.0, 3.0, 0.0, 0.0), Push(1.0, 0.0, 6.0, 3.0, 0.0, 0.0)]  # not opposed
     ball = free_ball()
     step_ball(ball, side, 0.5, 2.0, DT)

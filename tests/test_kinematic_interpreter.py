@@ -189,3 +189,33 @@ def test_a_reach_that_converged_short_is_a_failure_once_another_hand_touches(pro
     assert reach and all(b == (("x_sat", "arm_left"),) and not ok for b, ok in reach), reach
     won = [b for text, b, ok in binder.outcomes if ok]
     assert won and all(("x_sat", "arm_right") in b for b in won), binder.outcomes
+
+
+HOLD = """robot dexter
+potential reach : x -> theta = quadratic()
+potential touch : f -> theta = quadratic(reference = 2.0)
+program hold {
+    actions { touch(f, hand) <| reach(x, arm)   touch(f, hand) }
+    state (reach, touch)
+    policy {
+        (_, 0) => touch(f, hand)
+        (_, _) => touch(f, hand) <| reach(x, arm)
+    }
+    goal (_, 1)
+    limit 12
+}
+"""
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_two_hands_hold_the_large_ball_while_touch_alone_closes_the_fingers(programs_dir, seed):
+    """Contact made by `touch <| reach`, then `touch` alone (the arms hold still): the pads'
+    grip keeps the ball between the hands, as in MuJoCo, and the touch converges with every
+    fingertip pressing. (The one-link fingers of this model reach 0.9-1.6 N from where the
+    contact was made; MuJoCo's three-link fingers 1.6-2.2 N.)"""
+    from cbl.lang.load import check_text
+
+    checked = check_text(HOLD, "<test>", base_dir=programs_dir)
+    ep, plant = run(checked, "hold", "large_center", seed=seed, only=["arm_both", "hand_both"])
+    assert ep.goal and len(ep.result.transitions) <= 4, [t.next_state for t in ep.result.transitions]
+    assert min(plant.signal("f_hand_both")) > 0.5

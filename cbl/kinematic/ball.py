@@ -15,10 +15,12 @@ its palm velocity), integrated semi-implicitly (the damping terms implicit). One
 bumps the ball away. Two hands pressing from opposite sides (axes more than 120 degrees apart)
 *squeeze* it: along the squeeze axis it settles within the tick where the two pushes balance
 (one Newton step on P_a(x) = P_b(x) with the pushes' stiffnesses: the squeeze's own dynamics,
-~10 Hz, are faster than the control loop), so it goes where the palms take it; across the
-axis it rolls as a free ball under the pushes' components there (its velocity keeps only
-that part: let go, it does not fly off along the old squeeze axis). Tangential fingertip
-friction is not modelled: palms slide over the ball's surface.
+~10 Hz, are faster than the control loop), so it goes where the palms take it. Across the
+axis the pads grip it by friction (coefficient GRIP, the MuJoCo ball's against the hands):
+while the pushes' components there stay within GRIP times the squeeze, it moves with the
+palms (two hands holding still hold it still, whether or not the arms push); beyond that it
+slips and rolls as a free ball under those components (its velocity keeps only that part:
+let go, it does not fly off along the old squeeze axis). One hand's push has no grip.
 """
 
 from __future__ import annotations
@@ -147,19 +149,27 @@ def _axis(a: Push, b: Push) -> tuple[float, float]:
 
 
 MAX_SETTLE = 0.01  # m per tick: the balance step is a linearisation, keep it small
+GRIP = 0.7  # friction coefficient of the pads on the ball (the MuJoCo ball's, against the hands)
 
 
 def _squeeze(ball: Ball, a: Push, b: Push, vx: float, vy: float) -> tuple[float, float]:
-    """Settle the ball at the balance along the axis; of the free dynamics' velocity (vx, vy)
-    only the part across the axis remains."""
+    """Settle the ball at the balance along the axis. Across it, friction grips: while the
+    pushes' components across the axis stay within GRIP times the squeeze, the ball moves with
+    the palms (held still when they are); beyond that it slips, and of the free dynamics'
+    velocity (vx, vy) only the part across the axis remains."""
     nx, ny = _axis(a, b)
     s = a.stiffness + b.stiffness
     shift = (a.force - b.force) / s if s > 0.0 else 0.0
     shift = max(-MAX_SETTLE, min(MAX_SETTLE, shift))
     ball.position[0] += shift * nx
     ball.position[1] += shift * ny
-    across = vx * -ny + vy * nx
-    return -across * ny, across * nx
+    tx, ty = -ny, nx
+    across_push = a.force * (a.ax * tx + a.ay * ty) + b.force * (b.ax * tx + b.ay * ty)
+    if abs(across_push) <= GRIP * min(a.force, b.force):
+        across = 0.5 * ((a.vx + b.vx) * tx + (a.vy + b.vy) * ty)
+    else:
+        across = vx * tx + vy * ty
+    return across * tx, across * ty
 
 
 def planar_axis(frm: np.ndarray, to: np.ndarray) -> tuple[float, float] | None:
