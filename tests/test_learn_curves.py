@@ -8,7 +8,7 @@ import io
 import numpy as np
 import pytest
 
-from cbl.learn.curves import curve_of, curves_csv, episodes_to, summary_of
+from cbl.learn.curves import curve_of, curves_csv, episodes_to, shared_optima, summary_of
 
 
 def doc(records, stages=((2, ("a",)), (2, ("b",)))):
@@ -27,6 +27,21 @@ def test_each_episode_is_normalised_by_its_scenes_best():
     # episode 0: (0.25/0.5 + 0.5/0.5) / 2; episode 2: (0 + (1/6)/(1/3)) / 2
     assert c.mean[0] == pytest.approx(0.75) and c.mean[2] == pytest.approx(0.25)
     assert c.spread[1] == pytest.approx(0.5) and c.switches == (2,)
+
+
+def test_conditions_that_learn_the_same_program_share_its_optimum():
+    """Staged and concurrent both learn REACHTOUCH: one optimum per scene for both, the best
+    either reached, so their curves compare; flat, another program, keeps its own."""
+    staged = [doc([("a", 1, 4), ("b", 1, 3)])]
+    concurrent = [doc([("a", 1, 2), ("b", 1, 6)])]
+    flat = [doc([("a", 1, 5), ("b", 1, 5)])]
+    optima = shared_optima({"staged": staged, "concurrent": concurrent, "flat": flat, "none": []},
+                           {"staged": "rt", "concurrent": "rt", "flat": "flat_rt", "none": "rt"})
+    assert optima["staged"] == optima["concurrent"] == ({"a": 0.5, "b": pytest.approx(1 / 3)},
+                                                         ["staged", "concurrent"])
+    assert optima["flat"] == ({"a": 0.2, "b": 0.2}, ["flat"]) and "none" not in optima
+    c = curve_of("staged", staged, 0.2, optima["staged"][0])
+    assert c.mean[0] == pytest.approx(0.5)  # 0.25 against the shared 0.5, not its own 0.25
 
 
 def test_summary_counts_episodes_to_90_percent_over_a_full_window():

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from cbl.lang.load import load_program
-from cbl.learn.curves import curve_of
+from cbl.learn.curves import curve_of, shared_optima
 from cbl.learn.trial import plan_of, run_trial
 from cbl.plants import make_plant, run_params
 
@@ -28,13 +28,12 @@ def curves(programs_dir):
     checked = load_program(programs_dir / "experiments.cbl")
     plant = make_plant("kinematic", checked.robot)
     params = run_params("kinematic", checked.robot)
-    out = {}
-    for name in ("staged", "concurrent", "flat"):
-        docs = [run_trial(checked, plan_of(checked.experiments[name], seed=0, trial=t,
-                                           episodes=EPISODES), plant, params=params)
-                for t in range(TRIALS)]
-        out[name] = curve_of(name, docs).mean
-    return out
+    docs = {name: [run_trial(checked, plan_of(checked.experiments[name], seed=0, trial=t,
+                                              episodes=EPISODES), plant, params=params)
+                   for t in range(TRIALS)]
+            for name in ("staged", "concurrent", "flat")}
+    optima = shared_optima(docs, {n: checked.experiments[n].program for n in docs})
+    return {name: curve_of(name, ds, 0.2, optima[name][0]).mean for name, ds in docs.items()}
 
 
 def test_staged_is_ahead_of_concurrent_for_the_same_rich_experience(curves):

@@ -2,8 +2,9 @@
 
 Per episode: reward per state transition of the top program, normalised by the optimum of that
 episode's scene. The optimum of a scene is the best reward per transition any trial of the
-condition reached there, in its greedy runs or in training (the optimal policy's value is the
-most any run can earn, so the best run seen is its estimate). An epsilon-greedy learner then
+program reached there, in its greedy runs or in training, over every condition of the run that
+learns that program (the optimal policy's value is the most any run can earn, so the best run
+seen is its estimate; staged and concurrent, both REACHTOUCH, share it). An epsilon-greedy learner then
 tops out near 1 - epsilon (0.8 for the paper's 0.2). The spread is the standard deviation over
 trials.
 """
@@ -13,7 +14,7 @@ from __future__ import annotations
 import csv
 import io
 from dataclasses import dataclass
-from typing import Any, Iterable, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -37,6 +38,18 @@ def scene_optimum(docs: Sequence[dict[str, Any]]) -> dict[str, float]:
     return dict(best_per_scene(runs).best)
 
 
+def shared_optima(docs: Mapping[str, Sequence[dict[str, Any]]],
+                  program_of: Mapping[str, str]) -> dict[str, tuple[dict[str, float], list[str]]]:
+    """Per condition: the scene optimum measured over every condition that learns the same
+    program (``program_of[condition]``), and the names of those conditions."""
+    groups: dict[str, list[str]] = {}
+    for name, ds in docs.items():
+        if ds:
+            groups.setdefault(program_of[name], []).append(name)
+    best = {p: scene_optimum([d for n in names for d in docs[n]]) for p, names in groups.items()}
+    return {n: (best[p], names) for p, names in groups.items() for n in names}
+
+
 def normalised_matrix(docs: Sequence[dict[str, Any]], optimum: dict[str, float]) -> np.ndarray:
     """trials x episodes of normalised reward per transition (NaN where a trial is shorter)."""
     n = max((len(d["records"]) for d in docs), default=0)
@@ -49,8 +62,11 @@ def normalised_matrix(docs: Sequence[dict[str, Any]], optimum: dict[str, float])
     return out
 
 
-def curve_of(condition: str, docs: Sequence[dict[str, Any]], epsilon: float = 0.2) -> Curve:
-    optimum = scene_optimum(docs)
+def curve_of(condition: str, docs: Sequence[dict[str, Any]], epsilon: float = 0.2,
+             optimum: dict[str, float] | None = None) -> Curve:
+    """The curve of one condition's trials; ``optimum`` per scene, else measured from them."""
+    if optimum is None:
+        optimum = scene_optimum(docs)
     m = normalised_matrix(docs, optimum)
     with np.errstate(invalid="ignore"):
         mean = np.nanmean(m, axis=0) if m.size else np.zeros(0)

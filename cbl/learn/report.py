@@ -19,7 +19,7 @@ import numpy as np
 from cbl.errors import CblUsageError
 from cbl.lang.checked import CheckedProgram
 from cbl.learn import figures
-from cbl.learn.curves import Curve, curve_of, curves_csv, summary_of
+from cbl.learn.curves import Curve, curve_of, curves_csv, shared_optima, summary_of
 from cbl.learn.store import save_policy
 
 
@@ -28,14 +28,18 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
     written: list[Path] = []
     curves: list[Curve] = []
     summary: dict[str, Any] = {}
+    # conditions that learn the same program (staged, concurrent) share its optimum
+    optima = shared_optima(docs, {n: checked.experiments[n].program for n in docs})
     for name, ds in docs.items():
         if not ds:
             continue
         prog = checked.programs[checked.experiments[name].program]
         eps = prog.learn.epsilon if prog.learn else 0.0
-        c = curve_of(name, ds, eps)
+        optimum, measured_in = optima[name]
+        c = curve_of(name, ds, eps, optimum)
         curves.append(c)
         summary[name] = summary_of(c)
+        summary[name]["optimum_from"] = measured_in
         written += _policy_outputs(checked, name, ds[-1], out / name)
     if not curves:
         return written
