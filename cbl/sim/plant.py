@@ -28,7 +28,7 @@ from cbl.sim.model import load_model
 from cbl.sim.motors import Commands
 from cbl.sim.objectmodel import ObjectModel
 from cbl.sim.scenes import Presentation, draw, place, position_at
-from cbl.sim.vision import Blob, Percept, camera_poses, geometric_blobs, percept
+from cbl.sim.vision import Blob, Percept, Stereo
 
 
 class MujocoPlant:
@@ -58,6 +58,7 @@ class MujocoPlant:
             from cbl.sim.render import Eyes
 
             self._eyes = Eyes(self.model, v)
+        self.stereo = Stereo(self.model, self.data, v)
         self._prepare_buffers()
         self.reset(None, seed)
 
@@ -206,15 +207,15 @@ class MujocoPlant:
         if self._percept_tick == self._tick:
             return self._percept
         blobs: tuple[Blob | None, Blob | None] = (None, None)
-        poses = camera_poses(self.data, self.b.vision)
-        if self.presentation is not None:
-            ob = self.b.objects[self.presentation.object]
+        stereo = self.stereo
+        poses = stereo.poses()
+        pres = self.presentation
+        if pres is not None:
             if self._eyes is not None:
                 blobs = self._eyes.blobs(self.data)
             else:
-                blobs = geometric_blobs(self.model, self.data, self.b.vision, ob, self._noise,
-                                        poses)
-        self._percept = percept(self.data, self.b.vision, blobs, poses)
+                blobs = stereo.blobs(self.b.objects[pres.object], self._noise, poses)
+        self._percept = stereo.percept(blobs, poses)
         self._percept_tick = self._tick
         return self._percept
 

@@ -2,9 +2,14 @@
 
 A :class:`Blob` is what one camera reports of the target: its image position and apparent
 radius, or nothing when the target is outside the image, behind the camera or hidden. Blobs
-come from the geometry through the camera model (:func:`geometric_blobs`, the default) or from
-rendered, segmented images (``cbl.sim.render``). :func:`percept` then works from the blobs
-alone: triangulation for the position, the apparent size and that depth for the radius.
+come from the geometry through the camera model (:meth:`Stereo.blobs`, the default) or from
+rendered, segmented images (``cbl.sim.render``). :meth:`Stereo.percept` then works from the
+blobs alone: triangulation for the position, the apparent size and that depth for the radius.
+
+:class:`Stereo` holds views of MuJoCo's arrays made once (each attribute access of
+``MjData`` makes a new array): a percept runs every control tick, right after the physics
+has pushed the interpreter's working set out of the caches, where every array made costs
+microseconds.
 """
 
 from __future__ import annotations
@@ -40,93 +45,91 @@ class Percept(NamedTuple):
 
 
 Pose = tuple[list[float], list[float]]  # a camera's position and rotation (row-major), as floats
-
-
-def geometric_blobs(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, obj: ObjectBinding,
-                    rng: np.random.Generator | None, poses: tuple[Pose, Pose] | None = None
-                    ) -> tuple[Blob | None, Blob | None]:
-    """Each camera's blob of ``obj`` by projecting its centre and silhouette (``poses``: the
-    cameras' :func:`camera_poses` now, if the caller has them)."""
-    p = d.xpos[obj.body]
-    pl = p.tolist()
-    r = float(m.geom_size[obj.geom, 0])
-    left, right = vision.cameras
-    poses = poses or camera_poses(d, vision)
-    return (_blob(m, d, vision, left, poses[0], obj, p, pl, r, rng),
-            _blob(m, d, vision, right, poses[1], obj, p, pl, r, rng))
-
-
-def camera_poses(d: mujoco.MjData, vision: Vision) -> tuple[Pose, Pose]:
-    """The stereo pair's positions and rotations now, as floats."""
-    pos, mat = d.cam_xpos.tolist(), d.cam_xmat.tolist()
-    left, right = vision.cameras
-    return (pos[left.id], mat[left.id]), (pos[right.id], mat[right.id])
-
-
-def _blob(m: mujoco.MjModel, d: mujoco.MjData, vision: Vision, c: Camera, pose: Pose,
-          obj: ObjectBinding, p: np.ndarray, pl: list[float], r: float,
-          rng: np.random.Generator | None) -> Blob | None:
-    pc = cam.to_camera(pose[0], pose[1], pl)
-    u, v, s = cam.pixel(c.f, c.width, c.height, pc)
-    if s <= r:
-        return None
-    if rng is not None and vision.pixel_noise > 0.0:
-        u, v = u + rng.normal(0.0, vision.pixel_noise), v + rng.normal(0.0, vision.pixel_noise)
-    if not cam.inside(c.width, c.height, u, v):
-        return None
-    if vision.occlusion and _hidden(m, d, d.cam_xpos[c.id], p, obj):
-        return None
-    return Blob(u, v, cam.apparent_radius(c.f, pc, r))
-
-
-_geomid = np.zeros(1, dtype=np.int32)
 RIM = 0.7  # the silhouette points tested for occlusion lie at this fraction of the radius
 
 
-def _hidden(m: mujoco.MjModel, d: mujoco.MjData, pos: np.ndarray, p: np.ndarray,
-            obj: ObjectBinding) -> bool:
-    """True when something else is the first surface on every line of sight to the target:
-    to its centre and to four points of its silhouette (a partly covered ball still shows)."""
-    if _first(m, d, pos, p) == obj.geom:
-        return False
-    vx, vy, vz = (float(c) for c in p - pos)
-    # two unit vectors across the line of sight (the silhouette's plane)
-    ax, ay, az = (-vy, vx, 0.0) if abs(vz) < 0.9 * math.sqrt(vx * vx + vy * vy + vz * vz) \
-        else (0.0, -vz, vy)
-    n = math.sqrt(ax * ax + ay * ay + az * az)
-    ax, ay, az = ax / n, ay / n, az / n
-    bx, by, bz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
-    n = math.sqrt(bx * bx + by * by + bz * bz)
-    r = RIM * float(m.geom_size[obj.geom, 0])
-    a, b = np.array((ax, ay, az)) * r, np.array((bx, by, bz)) * (r / n)
-    return all(_first(m, d, pos, q) != obj.geom for q in (p + a, p - a, p + b, p - b))
+class Stereo:
+    """The stereo pair of ``vision`` in one model and its data."""
 
+    def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, vision: Vision):
+        self.m, self.d, self.vision = m, d, vision
+        left, right = vision.cameras
+        self._ids = (left.id, right.id)
+        self._cam_xpos, self._cam_xmat = d.cam_xpos, d.cam_xmat
+        self._eyes = (d.cam_xpos[left.id], d.cam_xpos[right.id])  # row views
+        self._xpos, self._geom_size = d.xpos, m.geom_size
+        self._vec = np.zeros(3)  # a ray's direction
+        self._hit = np.zeros(1, dtype=np.int32)
 
-_dir = np.zeros(3)
+    def poses(self) -> tuple[Pose, Pose]:
+        """The stereo pair's positions and rotations now, as floats."""
+        pos, mat = self._cam_xpos.tolist(), self._cam_xmat.tolist()
+        a, b = self._ids
+        return (pos[a], mat[a]), (pos[b], mat[b])
 
+    def blobs(self, obj: ObjectBinding, rng: np.random.Generator | None,
+              poses: tuple[Pose, Pose]) -> tuple[Blob | None, Blob | None]:
+        """Each camera's blob of ``obj`` by projecting its centre and silhouette."""
+        p = self._xpos[obj.body]
+        pl = p.tolist()
+        r = self._geom_size.item(obj.geom, 0)
+        left, right = self.vision.cameras
+        return (self._blob(left, poses[0], self._eyes[0], obj, p, pl, r, rng),
+                self._blob(right, poses[1], self._eyes[1], obj, p, pl, r, rng))
 
-def _first(m: mujoco.MjModel, d: mujoco.MjData, pos: np.ndarray, q: np.ndarray) -> int:
-    """The geom a ray from ``pos`` toward ``q`` meets first (-1: none)."""
-    np.subtract(q, pos, out=_dir)
-    np.multiply(_dir, 1.0 / math.sqrt(float(_dir.dot(_dir))), out=_dir)
-    mujoco.mj_ray(m, d, pos, _dir, None, 1, -1, _geomid)
-    return int(_geomid[0])
+    def _blob(self, c: Camera, pose: Pose, eye: np.ndarray, obj: ObjectBinding, p: np.ndarray,
+              pl: list[float], r: float, rng: np.random.Generator | None) -> Blob | None:
+        pc = cam.to_camera(pose[0], pose[1], pl)
+        u, v, s = cam.pixel(c.f, c.width, c.height, pc)
+        if s <= r:
+            return None
+        vision = self.vision
+        if rng is not None and vision.pixel_noise > 0.0:
+            u, v = u + rng.normal(0.0, vision.pixel_noise), v + rng.normal(0.0, vision.pixel_noise)
+        if not cam.inside(c.width, c.height, u, v):
+            return None
+        if vision.occlusion and self._hidden(eye, p, obj, r):
+            return None
+        return Blob(u, v, cam.apparent_radius(c.f, pc, r))
 
+    def _hidden(self, eye: np.ndarray, p: np.ndarray, obj: ObjectBinding, r: float) -> bool:
+        """True when something else is the first surface on every line of sight to the
+        target: to its centre and to four points of its silhouette (a partly covered ball
+        still shows)."""
+        if self._first(eye, p) == obj.geom:
+            return False
+        vx, vy, vz = (float(c) for c in p - eye)
+        # two unit vectors across the line of sight (the silhouette's plane)
+        ax, ay, az = (-vy, vx, 0.0) if abs(vz) < 0.9 * math.sqrt(vx * vx + vy * vy + vz * vz) \
+            else (0.0, -vz, vy)
+        n = math.sqrt(ax * ax + ay * ay + az * az)
+        ax, ay, az = ax / n, ay / n, az / n
+        bx, by, bz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
+        n = math.sqrt(bx * bx + by * by + bz * bz)
+        r = RIM * r
+        a, b = np.array((ax, ay, az)) * r, np.array((bx, by, bz)) * (r / n)
+        return all(self._first(eye, q) != obj.geom for q in (p + a, p - a, p + b, p - b))
 
-def percept(d: mujoco.MjData, vision: Vision, blobs: tuple[Blob | None, Blob | None],
-            poses: tuple[Pose, Pose] | None = None) -> Percept:
-    """Triangulate the two blobs; estimate the radius from apparent size and distance."""
-    bl, br = blobs
-    if bl is None or br is None:
-        return Percept(bl, br, None, math.nan)
-    (o1, m1), (o2, m2) = poses or camera_poses(d, vision)
-    c1, c2 = vision.cameras
-    x = cam.triangulate(o1, cam.ray(c1.f, c1.width, c1.height, m1, bl.u, bl.v),
-                        o2, cam.ray(c2.f, c2.width, c2.height, m2, br.u, br.v))
-    if x is None:
-        return Percept(bl, br, None, math.nan)
-    radius = 0.5 * cam.radius_from_image(c1.f, c1.width, c1.height, bl.u, bl.v, bl.r_px,
-                                         math.dist(x, o1))
-    radius += 0.5 * cam.radius_from_image(c2.f, c2.width, c2.height, br.u, br.v, br.r_px,
-                                          math.dist(x, o2))
-    return Percept(bl, br, np.array(x), radius)
+    def _first(self, eye: np.ndarray, q: np.ndarray) -> int:
+        """The geom a ray from ``eye`` toward ``q`` meets first (-1: none). MuJoCo's ray
+        takes any direction's length (it returns distances in units of it)."""
+        np.subtract(q, eye, out=self._vec)
+        mujoco.mj_ray(self.m, self.d, eye, self._vec, None, 1, -1, self._hit)
+        return self._hit.item(0)
+
+    def percept(self, blobs: tuple[Blob | None, Blob | None], poses: tuple[Pose, Pose]) -> Percept:
+        """Triangulate the two blobs; estimate the radius from apparent size and distance."""
+        bl, br = blobs
+        if bl is None or br is None:
+            return Percept(bl, br, None, math.nan)
+        (o1, m1), (o2, m2) = poses
+        c1, c2 = self.vision.cameras
+        x = cam.triangulate(o1, cam.ray(c1.f, c1.width, c1.height, m1, bl.u, bl.v),
+                            o2, cam.ray(c2.f, c2.width, c2.height, m2, br.u, br.v))
+        if x is None:
+            return Percept(bl, br, None, math.nan)
+        radius = 0.5 * cam.radius_from_image(c1.f, c1.width, c1.height, bl.u, bl.v, bl.r_px,
+                                             math.dist(x, o1))
+        radius += 0.5 * cam.radius_from_image(c2.f, c2.width, c2.height, br.u, br.v, br.r_px,
+                                              math.dist(x, o2))
+        return Percept(bl, br, np.array(x), radius)
