@@ -84,6 +84,34 @@ def test_apparent_radius_inverts_anywhere_in_the_image(r, dist, ax, ay):
         assert px == pytest.approx(f * r / np.sqrt(dist ** 2 - r ** 2))
 
 
+_coord = st.floats(-2.0, 2.0, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.tuples(_coord, _coord, _coord), st.tuples(_coord, _coord, _coord),
+       st.tuples(*[st.floats(-1.0, 1.0)] * 4), st.floats(0.02, 0.2))
+def test_sphere_is_pixel_and_apparent_radius_bit_for_bit(pos, p, q, r):
+    f, w, h = 207.8, 320, 240
+    n = np.linalg.norm(q)
+    mat = np.eye(3) if n < 1e-3 else _rotation(np.array(q) / n)
+    mat = mat.ravel().tolist()
+    u, v, s, px = cam.sphere(f, w, h, pos, mat, p, r)
+    pc = cam.to_camera(pos, mat, p)
+    assert s == -pc[2]
+    if s <= r:  # behind the camera, or not wholly in front of it: nothing projected
+        assert math.isnan(u) and math.isnan(v) and math.isnan(px)
+        return
+    assert (u, v, s) == cam.pixel(f, w, h, pc)
+    assert px == cam.apparent_radius(f, pc, r)
+
+
+def _rotation(q: np.ndarray) -> np.ndarray:
+    a, b, c, d = q
+    return np.array([[1 - 2 * (c * c + d * d), 2 * (b * c - a * d), 2 * (b * d + a * c)],
+                     [2 * (b * c + a * d), 1 - 2 * (b * b + d * d), 2 * (c * d - a * b)],
+                     [2 * (b * d - a * c), 2 * (c * d + a * b), 1 - 2 * (b * b + c * c)]])
+
+
 def test_image_jacobian_matches_finite_differences(plant):
     plant.reset("small_front", 2)
     m, d = plant.model, plant.data

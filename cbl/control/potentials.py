@@ -44,7 +44,7 @@ class Quadratic:
         if A.shape != self._shape:
             _check_jacobian(e, A, grad)
             self._shape = A.shape
-        np.matmul(e, A, out=grad)
+        e.dot(A, out=grad)  # the BLAS product of np.matmul, without its ufunc dispatch
         return 0.5 * float(e.dot(e))
 
 

@@ -80,6 +80,25 @@ def apparent_radius(f: float, pc: Vec, r: float) -> float:
     return f * tan_a / cos_t ** 1.5
 
 
+def sphere(f: float, width: int, height: int, pos: Vec, mat: Vec, p: Vec, r: float
+           ) -> tuple[float, float, float, float]:
+    """(u, v, depth, apparent radius) of the sphere of radius ``r`` centred at world ``p``:
+    :func:`to_camera`, :func:`pixel` and :func:`apparent_radius` in one call, the very same
+    operations (a percept projects two of them per control tick). Not in front of the camera
+    (depth <= r): u, v and the radius are nan."""
+    dx, dy, dz = p[0] - pos[0], p[1] - pos[1], p[2] - pos[2]
+    x = mat[0] * dx + mat[3] * dy + mat[6] * dz
+    y = mat[1] * dx + mat[4] * dy + mat[7] * dz
+    z = mat[2] * dx + mat[5] * dy + mat[8] * dz
+    s = -z
+    if s <= r or s <= 1e-9:
+        return math.nan, math.nan, s, math.nan
+    d2 = x * x + y * y + z * z
+    tan_a = r / math.sqrt(max(d2 - r * r, 1e-12))
+    cos_t = -z / math.sqrt(d2)
+    return 0.5 * width + f * x / s, 0.5 * height - f * y / s, s, f * tan_a / cos_t ** 1.5
+
+
 def radius_from_image(f: float, width: int, height: int, u: float, v: float, r_px: float,
                       distance: float) -> float:
     """Invert :func:`apparent_radius`: the sphere radius seen as ``r_px`` at pixel (u, v) and

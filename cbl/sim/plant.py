@@ -127,13 +127,12 @@ class MujocoPlant:
             return None
         x, J = self._x_quantity[effector]
         if self._x_stamp.get(effector) != self._tick:
-            m, d, jacp, dofs = self.model, self.data, self._jacp, self._dofs[effector]
-            for i, site in enumerate(eb.sites):
+            m, d, jacp, dofs, signs = self.model, self.data, self._jacp, self._dofs[effector], self._signs_col
+            for site, block, xpos, xblock in self._x_sites[effector]:
                 mujoco.mj_jacSite(m, d, jacp, None, site)
-                block = J[3 * i:3 * i + 3]
                 jacp.take(dofs, axis=1, out=block)
-                block *= self._signs_col
-                np.multiply(self.b.signs, self._site_xpos[site], out=x[3 * i:3 * i + 3])
+                block *= signs
+                np.multiply(self.b.signs, xpos, out=xblock)
             self._x_stamp[effector] = self._tick
         return x, J
 
@@ -299,6 +298,10 @@ class MujocoPlant:
                                                                          eb.motors.size)))
                             for e, eb in self.b.effectors.items() if eb.sites}
         self._x_stamp: dict[str, int] = {}
+        xpos = self.data.site_xpos  # each site's (Jacobian rows, position row, x rows): views
+        self._x_sites = {e: [(site, J[3 * i:3 * i + 3], xpos[site], x[3 * i:3 * i + 3])
+                             for i, site in enumerate(self.b.effectors[e].sites)]
+                         for e, (x, J) in self._x_quantity.items()}
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
         self._moves_cameras = {e: bool(np.isin(eb.motors, self.b.vision.moved_by).any())
                                for e, eb in self.b.effectors.items()}
@@ -309,7 +312,7 @@ class MujocoPlant:
         self._signals: dict[str, tuple[int, np.ndarray | None]] = {}  # sensor -> (tick, value)
         self._image_jac: dict[tuple[str, str], tuple[int, np.ndarray | None]] = {}
         d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
-        self._sensordata, self._site_xpos = d.sensordata, d.site_xpos
+        self._sensordata = d.sensordata
         self._percept_tick = -1
         self._remembered = -1  # the tick whose percept the object model holds
         self._percept = Percept(None, None, None, math.nan)
@@ -348,13 +351,18 @@ class Preshape:
         self.n, self.ix, self.q = motors.size, ix, q
         self.home = np.zeros(ix.size)
         self.on = False
+        self._hits: dict[int, tuple[np.ndarray, int]] = {}  # id(indices) -> (indices, hit)
 
     def reset(self, commands: Commands) -> None:
         self.home[:] = commands.q[self.ix]
         self.on = False
+        self._hits.clear()
 
     def drive(self, commands: Commands, indices: np.ndarray) -> None:
-        hit = int(np.count_nonzero(self.mask[indices]))
+        got = self._hits.get(id(indices))  # a controller drives the same array every tick
+        if got is None or got[0] is not indices:
+            got = self._hits[id(indices)] = (indices, int(np.count_nonzero(self.mask[indices])))
+        hit = got[1]
         if hit == self.n and not self.on:
             commands.preset(self.ix, self.q)
             self.on = True

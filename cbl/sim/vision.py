@@ -79,8 +79,7 @@ class Stereo:
 
     def _blob(self, c: Camera, pose: Pose, eye: np.ndarray, obj: ObjectBinding, p: np.ndarray,
               pl: list[float], r: float, rng: np.random.Generator | None) -> Blob | None:
-        pc = cam.to_camera(pose[0], pose[1], pl)
-        u, v, s = cam.pixel(c.f, c.width, c.height, pc)
+        u, v, s, r_px = cam.sphere(c.f, c.width, c.height, pose[0], pose[1], pl, r)
         if s <= r:
             return None
         vision = self.vision
@@ -90,7 +89,7 @@ class Stereo:
             return None
         if vision.occlusion and self._hidden(eye, p, obj, r):
             return None
-        return Blob(u, v, cam.apparent_radius(c.f, pc, r))
+        return Blob(u, v, r_px)
 
     def _hidden(self, eye: np.ndarray, p: np.ndarray, obj: ObjectBinding, r: float) -> bool:
         """True when something else is the first surface on every line of sight to the
