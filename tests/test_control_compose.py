@@ -272,3 +272,24 @@ def test_an_effector_listed_out_of_order_still_embeds_by_index():
     fwd, rev = Composite([pf], **EXACT), Composite([pr], **EXACT)
     assert fwd.union.tolist() == rev.union.tolist() == [0, 1]
     assert np.allclose(fwd.compose(), rev.compose())
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 4))
+def test_an_inferior_on_other_columns_skips_the_projection_bit_for_bit(seed, levels):
+    """touch(f, hand) <| reach(x, arm): N g = g exactly when no superior shares g's columns."""
+    rng = np.random.default_rng(seed)
+    n = 9
+    cols = np.array_split(rng.permutation(n), levels)  # disjoint effectors
+    effs = {f"e{i}": sorted(c.tolist()) for i, c in enumerate(cols)}
+    sigs = {f"s{i}": linear_map(rng.normal(size=(2, n)), rng.normal(size=2)) for i in range(levels)}
+    plant = MapPlant(make_robot("disjoint", {s: "x" for s in sigs}, list(effs)), n, effs, sigs,
+                     q=rng.normal(size=n))
+    prims = [Primitive(zero_ref(f"p{i}"), f"s{i}", f"e{i}", plant) for i in range(levels)]
+    for p in prims:
+        p.evaluate()
+    skipped = Composite(prims, max_step=10.0)
+    full = Composite(prims, max_step=10.0)
+    assert all(skipped._alone)
+    full._alone = [False] * levels
+    assert np.array_equal(skipped.compose(), full.compose())

@@ -81,6 +81,10 @@ class Composite:
         n, m = self.union.size, len(self.primitives)
         self._G = np.zeros((m, n))
         self._rows = [self._row(i, p) for i, p in enumerate(self.primitives)]
+        # N g = g where no superior shares a column (touch(f, hand) <| reach(x, arm)): every
+        # h_j . g is an exact zero, so the projection is skipped (only zeros' signs differ)
+        self._alone = [not np.isin(p.indices, [k for q in self.primitives[i + 1:] for k in q.indices]).any()
+                       for i, p in enumerate(self.primitives)]
         self._H = np.zeros((m, n))  # h_j = N_{<j} g_j of the superiors so far
         self._hs: list[np.ndarray] = [self._H[0]] * m
         self._ws = [0.0] * m  # and their weights w_j
@@ -130,7 +134,7 @@ class Composite:
                     return dtau
                 v = g
             else:
-                v = self._project(g, k)
+                v = g if self._alone[i] else self._project(g, k)
                 np.multiply(v, coef, out=term)
                 norm2 = self._add(dtau, term, norm2, cap2)
                 if norm2 < 0.0:
