@@ -161,6 +161,7 @@ class MujocoPlant:
         mujoco.mj_comPos(m, d)
         mujoco.mj_camlight(m, d)
         self._tick += 1
+        self._checked = self._tick
         if self.health.check(d) is None and self.object_model.due(d.time):
             self._remember(self.percept())
 
@@ -197,6 +198,8 @@ class MujocoPlant:
         self._remember(self.percept())
 
     def status(self) -> str | None:
+        if self._checked == self._tick:  # checked by this tick's step: only steps warn
+            return self.health.reason
         return self.health.check(self.data)
 
     # --- perception -------------------------------------------------------------------------
@@ -314,6 +317,7 @@ class MujocoPlant:
         d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
         self._sensordata = d.sensordata
         self._percept_tick = -1
+        self._checked = -1  # the tick whose step checked the health
         self._remembered = -1  # the tick whose percept the object model holds
         self._percept = Percept(None, None, None, math.nan)
 
