@@ -127,11 +127,11 @@ class MujocoPlant:
             return None
         x, J = self._x_quantity[effector]
         if self._x_stamp.get(effector) != self._tick:
-            m, d, jacp, dofs, signs = self.model, self.data, self._jacp, self._dofs[effector], self._signs_col
-            for site, block, xpos, xblock in self._x_sites[effector]:
-                mujoco.mj_jacSite(m, d, jacp, None, site)
-                jacp.take(dofs, axis=1, out=block)
-                block *= signs
+            m, d, jacp = self.model, self.data, self._jacp_flat
+            for site, block, at, signs, xpos, xblock in self._x_sites[effector]:
+                mujoco.mj_jacSite(m, d, self._jacp, None, site)
+                jacp.take(at, out=block)  # the effector's columns, flat (an axis take costs more)
+                np.multiply(block, signs, out=block)
                 np.multiply(self.b.signs, xpos, out=xblock)
             self._x_stamp[effector] = self._tick
         return x, J
@@ -289,7 +289,6 @@ class MujocoPlant:
         nv = self.model.nv
         self._jacp = np.zeros((3, nv))
         self._jacr = np.zeros((3, nv))
-        self._signs_col = self.b.signs[:, None].copy()
         self._view_buf = {s: np.zeros(3 if src == "stereo" else 2)  # one per sensor: memoized
                           for s, src in self.b.sources.items() if src in ("stereo", "image")}
         self._touch_buf = {s: np.zeros(tb.adr.size) for s, tb in self.b.touch.items()}
@@ -301,10 +300,16 @@ class MujocoPlant:
                                                                          eb.motors.size)))
                             for e, eb in self.b.effectors.items() if eb.sites}
         self._x_stamp: dict[str, int] = {}
-        xpos = self.data.site_xpos  # each site's (Jacobian rows, position row, x rows): views
-        self._x_sites = {e: [(site, J[3 * i:3 * i + 3], xpos[site], x[3 * i:3 * i + 3])
-                             for i, site in enumerate(self.b.effectors[e].sites)]
-                         for e, (x, J) in self._x_quantity.items()}
+        # per site: its Jacobian rows as one flat view, their places in the flat 3 x nv jacp,
+        # the frame's signs per entry, its position row and its x rows (made once)
+        xpos, self._jacp_flat = self.data.site_xpos, self._jacp.reshape(-1)
+        self._x_sites = {}
+        for e, (x, J) in self._x_quantity.items():
+            eb, n = self.b.effectors[e], J.shape[1]
+            at = (np.arange(3)[:, None] * nv + self.b.motors.dofadr[eb.motors]).ravel()
+            self._x_sites[e] = [(site, J[3 * i:3 * i + 3].reshape(-1), at,
+                                 np.repeat(self.b.signs, n), xpos[site], x[3 * i:3 * i + 3])
+                                for i, site in enumerate(eb.sites)]
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
         self._moves_cameras = {e: bool(np.isin(eb.motors, self.b.vision.moved_by).any())
                                for e, eb in self.b.effectors.items()}
