@@ -100,17 +100,20 @@ class ConvergenceEstimator:
             self.reset()
             return
         self._dt = dt
-        self._window[self._n % len(self._window)] = phi
-        self._n += 1
-        self.phi_ref = max(self.phi_ref, phi)
-        if self._n > 1:
+        w = self._window
+        n = self._n
+        w[n % len(w)] = phi
+        n = self._n = n + 1
+        if phi > self.phi_ref:  # max(phi_ref, phi), one call less (phi is finite here)
+            self.phi_ref = phi
+        if n > 1:
             raw = self._rate(self.lag)
-            self._dphi = raw if self._n == 2 else self._dphi + self.smoothing * (raw - self._dphi)
-        if self._n > 2:
+            self._dphi = raw if n == 2 else self._dphi + self.smoothing * (raw - self._dphi)
+        if n > 2:
             # second differences: white noise shows in them, a smooth trend hardly does
             d2sq = (phi - 2.0 * self._last + self._last2) ** 2
             a = self.noise_smoothing
-            self._d2sq = d2sq if self._n == 3 else self._d2sq + a * (d2sq - self._d2sq)
+            self._d2sq = d2sq if n == 3 else self._d2sq + a * (d2sq - self._d2sq)
         self._last2, self._last = self._last, phi
         self._vote_on(self._votes(phi))
 
