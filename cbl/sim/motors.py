@@ -71,7 +71,8 @@ class Commands:
 
     def commit(self, d: mujoco.MjData) -> None:
         """Integrate this tick's commands and write the servo targets."""
-        q, band, lo, hi, cmd = self.measured(d), self.m.band, self._lo, self._hi, self.q
+        m, lo, hi, cmd = self.m, self._lo, self._hi, self.q
+        q, band = self._qpos.take(m.qadr, out=self._meas), m.band  # measured(d)
         np.subtract(q, band, out=lo)
         np.minimum(lo, cmd, out=lo)
         np.add(q, band, out=hi)
@@ -80,8 +81,11 @@ class Commands:
         cmd += self.pending
         self.pending.fill(0.0)
         _clip(cmd, lo, hi, out=cmd)
-        _clip(cmd, self.m.lower, self.m.upper, out=cmd)
-        self.write(d)
+        _clip(cmd, m.lower, m.upper, out=cmd)
+        if self._by_actuator is not None:  # write(d)
+            cmd.take(self._by_actuator, out=self._ctrl_all)
+        else:
+            self.write(d)
 
     def write(self, d: mujoco.MjData) -> None:
         if self._by_actuator is not None:

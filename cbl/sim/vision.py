@@ -87,16 +87,17 @@ class Stereo:
             u, v = u + rng.normal(0.0, vision.pixel_noise), v + rng.normal(0.0, vision.pixel_noise)
         if not cam.inside(c.width, c.height, u, v):
             return None
-        if vision.occlusion and self._hidden(eye, p, obj, r):
-            return None
+        if vision.occlusion:
+            np.subtract(p, eye, out=self._vec)  # the line of sight to the centre first
+            mujoco.mj_ray(self.m, self.d, eye, self._vec, None, 1, -1, self._hit)
+            if self._hit.item(0) != obj.geom and self._rim_hidden(eye, p, obj, r):
+                return None
         return Blob(u, v, r_px)
 
-    def _hidden(self, eye: np.ndarray, p: np.ndarray, obj: ObjectBinding, r: float) -> bool:
-        """True when something else is the first surface on every line of sight to the
-        target: to its centre and to four points of its silhouette (a partly covered ball
-        still shows)."""
-        if self._first(eye, p) == obj.geom:
-            return False
+    def _rim_hidden(self, eye: np.ndarray, p: np.ndarray, obj: ObjectBinding, r: float) -> bool:
+        """With the line of sight to the target's centre blocked: True when something else is
+        the first surface on the lines to four points of its silhouette too (a partly covered
+        ball still shows)."""
         vx, vy, vz = (float(c) for c in p - eye)
         # two unit vectors across the line of sight (the silhouette's plane)
         ax, ay, az = (-vy, vx, 0.0) if abs(vz) < 0.9 * math.sqrt(vx * vx + vy * vy + vz * vz) \
