@@ -16,6 +16,9 @@ physics, 100 Hz control). Printed per episode:
   health, object-model sampling), reset, sensing (x_sat triangulation, occlusion rays, forces,
   Jacobians, context), control math (potentials, composition, predicates), and interpreter
   (everything else: the loop, states, binding, rewards, observers' hooks, timer overhead).
+- mj_step's own time per tick inside the episodes (fastest of ``--repeats`` runs timing only
+  it), against the bare replay's (on a quiet machine the same physics runs slower after a
+  Python tick than after another mj_step: caches);
 
 Then, for a fixed tick in contact (the left hand on the ball), the per-tick plant overhead: the
 signals and Jacobians that touch <| reach reads, two applies and ``plant.step()``, against
@@ -156,6 +159,23 @@ def breakdown(checked, plant, scene: str, seed: int) -> tuple[dict[str, float], 
     return out, wall
 
 
+def physics_inside(checked, plant, scene: str, seed: int) -> float:
+    """Wall s of the mj_step calls inside one episode (only they are timed)."""
+    step, total = mujoco.mj_step, [0.0]
+
+    def timed(m, d, nstep=1):
+        t = clock()
+        step(m, d, nstep)
+        total[0] += clock() - t
+
+    mujoco.mj_step = timed
+    try:
+        episode(checked, plant, scene, seed)
+    finally:
+        mujoco.mj_step = step
+    return total[0]
+
+
 def report_episodes(checked, plant, scene: str, seeds: list[int], repeats: int) -> None:
     print(f"{PROGRAM} on Dexter in MuJoCo, scene {scene}, physics {1 / plant.model.opt.timestep:g} Hz, "
           f"control {1 / plant.control_dt:g} Hz ({plant.substeps} substeps), fastest of {repeats}"
@@ -164,6 +184,7 @@ def report_episodes(checked, plant, scene: str, seeds: list[int], repeats: int) 
           f"{'ratio':>6} {'x real time':>11}")
     sums = np.zeros(4)
     shares: dict[str, float] = defaultdict(float)
+    physics = 0.0  # mj_step seconds inside the instrumented episodes
     for seed in seeds:
         with Recording() as rec:
             wall, ep, ticks = episode(checked, plant, scene, seed)
@@ -181,6 +202,7 @@ def report_episodes(checked, plant, scene: str, seeds: list[int], repeats: int) 
         split, instrumented = breakdown(checked, plant, scene, seed)
         for k, v in split.items():
             shares[k] += v / instrumented
+        physics += min(physics_inside(checked, plant, scene, seed) for _ in range(repeats))
     w, b, ticks, steps = sums
     print(f"  all  {'':>5} {ticks:>6.0f} {steps:>6.0f} {w * 1e3:>11.1f} {b * 1e3:>8.1f} {w / b:>6.2f} "
           f"{ticks * plant.control_dt / w:>11.1f}   (target ratio <= 1.5)")
@@ -188,6 +210,8 @@ def report_episodes(checked, plant, scene: str, seeds: list[int], repeats: int) 
           f"overhead {(w - b) / ticks * 1e6:.0f} us")
     print("  breakdown (instrumented runs, share of their wall time): " + ", ".join(
         f"{k} {shares[k] / len(seeds):.0%}" for k in CATEGORIES))
+    print(f"  mj_step inside the episodes {physics / ticks * 1e6:.0f} us per tick vs "
+          f"{b / ticks * 1e6:.0f} us replayed bare")
 
 
 def settle(plant) -> None:
