@@ -28,7 +28,7 @@ from cbl.sim.model import load_model
 from cbl.sim.motors import Commands
 from cbl.sim.objectmodel import ObjectModel
 from cbl.sim.scenes import Presentation, draw, place, position_at
-from cbl.sim.vision import Blob, Percept, camera_poses, geometric_blobs, percept
+from cbl.sim.vision import Blob, Percept, Stereo
 
 
 class MujocoPlant:
@@ -58,6 +58,7 @@ class MujocoPlant:
             from cbl.sim.render import Eyes
 
             self._eyes = Eyes(self.model, v)
+        self.stereo = Stereo(self.model, self.data, v)
         self._prepare_buffers()
         self.reset(None, seed)
 
@@ -126,13 +127,12 @@ class MujocoPlant:
             return None
         x, J = self._x_quantity[effector]
         if self._x_stamp.get(effector) != self._tick:
-            m, d, jacp, dofs = self.model, self.data, self._jacp, self._dofs[effector]
-            for i, site in enumerate(eb.sites):
-                mujoco.mj_jacSite(m, d, jacp, None, site)
-                block = J[3 * i:3 * i + 3]
-                jacp.take(dofs, axis=1, out=block)
-                block *= self._signs_col
-                np.multiply(self.b.signs, self._site_xpos[site], out=x[3 * i:3 * i + 3])
+            m, d, jacp = self.model, self.data, self._jacp_flat
+            for site, block, at, signs, xpos, xblock in self._x_sites[effector]:
+                mujoco.mj_jacSite(m, d, self._jacp, None, site)
+                jacp.take(at, out=block)  # the effector's columns, flat (an axis take costs more)
+                np.multiply(block, signs, out=block)
+                np.multiply(self.b.signs, xpos, out=xblock)
             self._x_stamp[effector] = self._tick
         return x, J
 
@@ -161,6 +161,7 @@ class MujocoPlant:
         mujoco.mj_comPos(m, d)
         mujoco.mj_camlight(m, d)
         self._tick += 1
+        self._checked = self._tick
         if self.health.check(d) is None and self.object_model.due(d.time):
             self._remember(self.percept())
 
@@ -197,6 +198,8 @@ class MujocoPlant:
         self._remember(self.percept())
 
     def status(self) -> str | None:
+        if self._checked == self._tick:  # checked by this tick's step: only steps warn
+            return self.health.reason
         return self.health.check(self.data)
 
     # --- perception -------------------------------------------------------------------------
@@ -206,15 +209,15 @@ class MujocoPlant:
         if self._percept_tick == self._tick:
             return self._percept
         blobs: tuple[Blob | None, Blob | None] = (None, None)
-        poses = camera_poses(self.data, self.b.vision)
-        if self.presentation is not None:
-            ob = self.b.objects[self.presentation.object]
+        stereo = self.stereo
+        poses = stereo.poses()
+        pres = self.presentation
+        if pres is not None:
             if self._eyes is not None:
                 blobs = self._eyes.blobs(self.data)
             else:
-                blobs = geometric_blobs(self.model, self.data, self.b.vision, ob, self._noise,
-                                        poses)
-        self._percept = percept(self.data, self.b.vision, blobs, poses)
+                blobs = stereo.blobs(self.b.objects[pres.object], self._noise, poses)
+        self._percept = stereo.percept(blobs, poses)
         self._percept_tick = self._tick
         return self._percept
 
@@ -286,7 +289,6 @@ class MujocoPlant:
         nv = self.model.nv
         self._jacp = np.zeros((3, nv))
         self._jacr = np.zeros((3, nv))
-        self._signs_col = self.b.signs[:, None].copy()
         self._view_buf = {s: np.zeros(3 if src == "stereo" else 2)  # one per sensor: memoized
                           for s, src in self.b.sources.items() if src in ("stereo", "image")}
         self._touch_buf = {s: np.zeros(tb.adr.size) for s, tb in self.b.touch.items()}
@@ -298,6 +300,16 @@ class MujocoPlant:
                                                                          eb.motors.size)))
                             for e, eb in self.b.effectors.items() if eb.sites}
         self._x_stamp: dict[str, int] = {}
+        # per site: its Jacobian rows as one flat view, their places in the flat 3 x nv jacp,
+        # the frame's signs per entry, its position row and its x rows (made once)
+        xpos, self._jacp_flat = self.data.site_xpos, self._jacp.reshape(-1)
+        self._x_sites = {}
+        for e, (x, J) in self._x_quantity.items():
+            eb, n = self.b.effectors[e], J.shape[1]
+            at = (np.arange(3)[:, None] * nv + self.b.motors.dofadr[eb.motors]).ravel()
+            self._x_sites[e] = [(site, J[3 * i:3 * i + 3].reshape(-1), at,
+                                 np.repeat(self.b.signs, n), xpos[site], x[3 * i:3 * i + 3])
+                                for i, site in enumerate(eb.sites)]
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
         self._moves_cameras = {e: bool(np.isin(eb.motors, self.b.vision.moved_by).any())
                                for e, eb in self.b.effectors.items()}
@@ -308,8 +320,9 @@ class MujocoPlant:
         self._signals: dict[str, tuple[int, np.ndarray | None]] = {}  # sensor -> (tick, value)
         self._image_jac: dict[tuple[str, str], tuple[int, np.ndarray | None]] = {}
         d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
-        self._sensordata, self._site_xpos = d.sensordata, d.site_xpos
+        self._sensordata = d.sensordata
         self._percept_tick = -1
+        self._checked = -1  # the tick whose step checked the health
         self._remembered = -1  # the tick whose percept the object model holds
         self._percept = Percept(None, None, None, math.nan)
 
@@ -347,13 +360,18 @@ class Preshape:
         self.n, self.ix, self.q = motors.size, ix, q
         self.home = np.zeros(ix.size)
         self.on = False
+        self._hits: dict[int, tuple[np.ndarray, int]] = {}  # id(indices) -> (indices, hit)
 
     def reset(self, commands: Commands) -> None:
         self.home[:] = commands.q[self.ix]
         self.on = False
+        self._hits.clear()
 
     def drive(self, commands: Commands, indices: np.ndarray) -> None:
-        hit = int(np.count_nonzero(self.mask[indices]))
+        got = self._hits.get(id(indices))  # a controller drives the same array every tick
+        if got is None or got[0] is not indices:
+            got = self._hits[id(indices)] = (indices, int(np.count_nonzero(self.mask[indices])))
+        hit = got[1]
         if hit == self.n and not self.on:
             commands.preset(self.ix, self.q)
             self.on = True
