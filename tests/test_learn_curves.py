@@ -29,24 +29,6 @@ def test_each_episode_is_normalised_by_its_scenes_best():
     assert c.spread[1] == pytest.approx(0.5) and c.switches == (2,)
 
 
-def test_the_optimum_is_the_best_trials_greedy_mean_not_a_lucky_episode():
-    """The large ball takes 3 transitions on a lucky draw and 4-6 on most: the optimal policy's
-    value is its mean over draws, estimated by the best trial's greedy runs."""
-    def greedy(*transitions):
-        return [{"scene": "large", "reward": 1.0 if n else 0.0, "transitions": n or 9}
-                for n in transitions]
-
-    d1 = doc([("large", 1, 3), ("small", 1, 4)])  # one lucky training episode
-    d1["greedy"] = greedy(4, 4, 5, 3)  # mean 1/4 + 1/4 + 1/5 + 1/3 over 4
-    d2 = doc([("large", 1, 6), ("small", 1, 5)])
-    d2["greedy"] = greedy(6, 0, 6, 6)  # a worse trial: one greedy run failed
-    c = curve_of("x", [d1, d2])
-    assert c.optimum["large"] == pytest.approx((0.25 + 0.25 + 0.2 + 1 / 3) / 4)
-    assert c.optimum["small"] == pytest.approx(0.25)  # no greedy run there: the best episode
-    # the lucky episode scores above the optimal policy's mean (1.29), the slow one below
-    assert c.mean[0] == pytest.approx((1 / 3 + 1 / 6) / 2 / c.optimum["large"])
-
-
 def test_conditions_that_learn_the_same_program_share_its_optimum():
     """Staged and concurrent both learn REACHTOUCH: one optimum per scene for both, the best
     either reached, so their curves compare; flat, another program, keeps its own."""

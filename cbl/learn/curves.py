@@ -1,15 +1,10 @@
 """Learning curves: the paper's figure of merit over trials, and the summary a researcher wants.
 
 Per episode: reward per state transition of the top program, normalised by the optimum of that
-episode's scene: the optimal policy's value there, its mean reward per transition over the
-scene's draws. Its estimate is the best trial's greedy policy: each trial runs its final policy
-greedily several times per scene (:func:`cbl.learn.trial.greedy_runs_of`), and the optimum of
-a scene is the highest of those per-trial means, over every condition of the run that learns
-the same program (staged and concurrent, both REACHTOUCH, share it). Not the best single
-episode: where the fewest transitions vary with the draw (the large ball, a moving one), that
-is a lucky draw, and an optimal policy would score well below 1 against it. A scene whose
-greedy runs never reached a reward (or older trial files without them) falls back to the best
-episode seen. An epsilon-greedy learner then
+episode's scene. The optimum of a scene is the best reward per transition any trial of the
+program reached there, in its greedy runs or in training, over every condition of the run that
+learns that program (the optimal policy's value is the most any run can earn, so the best run
+seen is its estimate; staged and concurrent, both REACHTOUCH, share it). An epsilon-greedy learner then
 tops out near 1 - epsilon (0.8 for the paper's 0.2). The spread is the standard deviation over
 trials.
 """
@@ -23,7 +18,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from cbl.learn.reward import best_per_scene, reward_per_transition
+from cbl.learn.reward import best_per_scene
 
 
 @dataclass(frozen=True)
@@ -38,19 +33,9 @@ class Curve:
 
 
 def scene_optimum(docs: Sequence[dict[str, Any]]) -> dict[str, float]:
-    """Per scene: the highest mean reward per transition of one trial's greedy runs there;
-    the best episode of any trial for a scene no greedy run saw."""
-    greedy: dict[str, float] = {}
-    for d in docs:
-        per: dict[str, list[float]] = {}
-        for r in d.get("greedy", []):
-            per.setdefault(r["scene"], []).append(reward_per_transition(r["reward"], r["transitions"]))
-        for scene, values in per.items():
-            greedy[scene] = max(greedy.get(scene, 0.0), sum(values) / len(values))
-    best = best_per_scene((r["scene"], r["reward"], r["transitions"])
-                          for d in docs for r in d["records"]).best
-    return {s: greedy[s] if greedy.get(s, 0.0) > 0.0 else best[s]
-            for s in {*best, *greedy} if greedy.get(s, 0.0) > 0.0 or s in best}
+    runs = [(r["scene"], r["reward"], r["transitions"])
+            for d in docs for r in [*d["records"], *d.get("greedy", [])]]
+    return dict(best_per_scene(runs).best)
 
 
 def shared_optima(docs: Mapping[str, Sequence[dict[str, Any]]],

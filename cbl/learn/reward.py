@@ -8,8 +8,6 @@ once in the fewest transitions n_min, so its value is ``R_goal / n_min``
 (``optimal_reward_per_transition``). n_min is either given by the program's author or measured:
 after learning, run the greedy policy (``QTable.choose(state, explore=False)``, procedural
 choices by rank) a few times per scene and keep the best value per scene (:class:`Optimum`).
-Learning curves (:mod:`cbl.learn.curves`) use the mean of the best trial's greedy runs instead,
-the optimal policy's expected value where the fewest transitions vary with the draw.
 Normalising each episode by its own scene's optimum keeps scene mixes comparable (a hidden
 object costs a SACCADETRACK first); an epsilon-greedy learner (epsilon = 0.2) then tops out
 near 0.8, as in the paper.

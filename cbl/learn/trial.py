@@ -3,10 +3,9 @@
 A trial is independent and reproducible: every episode's random streams (scene choice, plant,
 exploration, sampled references, tie-breaks) are seeded from (seed, trial, episode), so a run
 resumed from its last saved episode continues exactly as an uninterrupted one would. After the
-last episode the greedy policy (no exploration, no learning) runs ``GREEDY_RUNS`` times per
-scene of every stage (with that stage's ``only``); those runs measure the optimum that
-normalises the learning curve (:mod:`cbl.learn.curves`) and the transitions that draw the
-policy graph.
+last episode the greedy policy (no exploration, no learning) runs once per scene of the last
+stage; those runs measure the optimum that normalises the learning curve and the transitions
+that draw the policy graph.
 """
 
 from __future__ import annotations
@@ -249,30 +248,20 @@ def record_of(ep: EpisodeResult, stage: int) -> EpisodeRecord:
                          len(top), ep.result.ticks, float(top[-1].time) if top else 0.0, ep.message)
 
 
-GREEDY_RUNS = 5  # greedy episodes per scene after the last episode (fresh draws of the scene)
-
-
 def greedy_runs_of(checked: CheckedProgram, plan: Plan, plant: Plant, learner: Learner, *,
                 params: RunParams | None = None) -> list[dict[str, Any]]:
-    """The learned policy without exploration or learning, ``GREEDY_RUNS`` times per scene of
-    every stage, with the ``only`` of the last stage that shows the scene."""
+    """The learned policy without exploration or learning, once per scene of the last stage."""
     if not plan.stages:
         return []
     interp = interpreter_for(checked, plant, learner, params=params, explore=False, learning=False)
-    every = tuple(checked.robot.scenes) if checked.robot else ()
-    only_of: dict[str, tuple[str, ...]] = {}
-    for stage in plan.stages:
-        for scene in stage.scenes or every:
-            only_of.pop(scene, None)
-            only_of[scene] = stage.only
-    runs = [(scene, only) for r in range(GREEDY_RUNS) for scene, only in only_of.items()]
+    scenes = plan.stages[-1].scenes or (tuple(checked.robot.scenes) if checked.robot else ())
     out = []
-    for k, (scene, only) in enumerate(runs):
+    for k, scene in enumerate(scenes):
         episode = plan.episodes + k
         reseed(interp, learner, plan, episode)
         ep = interp.run_episode(plan.program, episode=episode, scene=scene,
                                 seed=int(episode_seed(plan, episode, 1).integers(2**31 - 1)),
-                                only=only or None)
+                                only=plan.stages[-1].only or None)
         top = ep.top_transitions
         out.append({
             "scene": scene, "goal": ep.goal, "reward": float(ep.reward), "transitions": len(top),
