@@ -5,8 +5,8 @@ What is asserted is what this implementation reproduces (measured over 6 trials 
 see README "Status"): with the same amount of experience in the rich context, the staged
 learner, which brings the declarative policy of its constrained stage, is ahead of the
 concurrent one, who learns both policies at once; and the flat learner is last. (By absolute
-episode the concurrent learner catches up with the staged one after about 10 rich episodes of
-the staged learner, sooner than the paper's ~50; that is not asserted.)"""
+episode the concurrent learner catches up with the staged one within about 30 episodes, sooner
+than the paper's ~50; that is not asserted.)"""
 
 from __future__ import annotations
 
