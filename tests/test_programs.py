@@ -96,5 +96,5 @@ def test_experiments_are_the_papers(experiments):
     robot = e["on_robot"]  # Fig. 6: 25 episodes in reach of the left hand, 10 trials
     first, second = robot.stages
     assert (robot.trials, first.episodes, first.scenes, first.only) == (
-        10, 25, ("small_front",), ("arm_left", "hand_left"))
+        10, 25, ("small_front", "small_hidden"), ("arm_left", "hand_left"))
     assert (second.episodes, second.scenes) == (175, RICH)
