@@ -215,18 +215,14 @@ def report_episodes(checked, plant, scene: str, seeds: list[int], repeats: int) 
 
 
 def settle(plant) -> None:
-    """Reach the small ball in front and close the hand on it (a plain numpy loop)."""
+    """Reach the small ball in front and close the hand on it (the plant-agnostic scripted loops
+    of cbl/kinematic/scripted.py)."""
+    from cbl.kinematic.scripted import reach_step, touch_step
+
     plant.reset("small_front", 0)
-    arm, hand = plant.motor_indices("arm_left"), plant.motor_indices("hand_left")
     for _ in range(400):
-        x, J = plant.quantity("arm_left", "x")
-        xs = plant.signal("x_sat")
-        if xs is not None:
-            plant.apply(arm, 0.1 * J.T @ np.linalg.solve(J @ J.T + 1e-4 * np.eye(3), xs - x))
-        f = plant.signal("f_hand_left")
-        if f is not None:
-            A = plant.signal_jacobian("f_hand_left", "hand_left")
-            plant.apply(hand, 0.3 * np.linalg.pinv(A) @ (2.0 - f))
+        reach_step(plant, "arm_left", gain=0.1, damping=0.01)
+        touch_step(plant, "hand_left", reference=2.0, gain=0.3)
         plant.step()
 
 
