@@ -97,7 +97,11 @@ def test_grpc_target_reaches_a_real_rerun_server(tmp_path: Path):
         got = _wait_for(out, P.LOG)  # the server writes what it received in its own time
     finally:
         proc.send_signal(signal.SIGINT)
-        proc.wait(10)
+        try:
+            proc.wait(30)
+        except subprocess.TimeoutExpired:  # what it received is on disk; only its exit is late
+            proc.kill()
+            proc.wait(10)
     assert got[P.LOG].values("TextLog:text") == [["over the wire"]]
 
 
