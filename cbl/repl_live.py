@@ -123,6 +123,7 @@ class Live:
         interp = interpreter_for(checked, plant, learner, params=params, observers=tuple(observers))
         with _stop_on_interrupt(interp):
             result = interp.run_program(program)
+        interp.end_episode()  # what psi learns from this run is recorded at its end
         if learner.procedural is not None:
             learner.procedural.fit()
         if recorder is not None:

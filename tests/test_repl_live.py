@@ -124,3 +124,31 @@ def test_a_bad_start_scene_is_a_clear_error_and_makes_no_plant(checked):
     with pytest.raises(CblUsageError, match="--scene: robot planar has no scene 'nowhere'"):
         lv.plant_for(checked.robot)
     assert lv.plant is None
+
+
+PSI = """robot dexter
+potential reach : x -> theta = quadratic()
+potential touch : f -> theta = quadratic(reference = 2.0)
+program by_psi {
+    actions { touch(f, hand) <| reach(x, arm) }
+    state (reach, touch)
+    policy { (_, _) => touch(f, hand) <| reach(x, arm) }
+    goal (_, 1)
+    limit 12
+    procedural tree(features = [position])
+}
+"""
+
+
+def test_a_run_teaches_psi_the_binding_that_touched(programs_dir):
+    """A REPL run ends like an episode: the binding that reached the goal is recorded as a
+    success for psi (and the ones cycled away as failures)."""
+    from cbl.lang.load import check_text
+
+    dexter = check_text(PSI, "<repl>", base_dir=programs_dir)
+    lv = Live("kinematic", write=[].append, scene="small_right")
+    report = lv.run(dexter, "by_psi")
+    assert report.result.outcome == "goal"
+    model = lv.learners["by_psi"][1].procedural.models["touch(f, hand) <| reach(x, arm)"]
+    won = [model.choices.labels[b] for b, ok in zip(model.binding, model.success) if ok]
+    assert won and all("hand_right" in label for label in won), won

@@ -163,7 +163,7 @@ class Interpreter:
         self.begin_episode(only)
         self.observers.on_episode_start(episode, scene, seed)
         result = self.run_program(program)
-        self._judge_pending()
+        self.end_episode()
         reward = sum(t.reward for t in result.transitions if t.depth == 0)
         context = dict(self.plant.context())
         message = self.plant.status() or ""
@@ -545,9 +545,10 @@ class Interpreter:
                     cyc.succeeded = False
                     self._fail(cyc)
 
-    def _judge_pending(self) -> None:
-        """At the end of an episode, a binding still in progress is judged by its predicates,
-        and every success not failed since is recorded."""
+    def end_episode(self) -> None:
+        """The end of an episode (``run_episode`` calls it; a caller of ``run_program`` does):
+        a binding still in progress is judged by its predicates, and every success not failed
+        since is recorded."""
         for cyc in self._cycles.values():
             if cyc.pending and cyc.current is not None:
                 self._judge(cyc.action, cyc.current, "budget")
