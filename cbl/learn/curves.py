@@ -4,9 +4,9 @@ Per episode: reward per state transition of the top program, normalised by the o
 episode's scene. The optimum of a scene is the best reward per transition any trial of the
 program reached there, in its greedy runs or in training, over every condition of the run that
 learns that program (the optimal policy's value is the most any run can earn, so the best run
-seen is its estimate; staged and concurrent, both REACHTOUCH, share it). An epsilon-greedy learner then
-tops out near 1 - epsilon (0.8 for the paper's 0.2). The spread is the standard deviation over
-trials.
+seen is its estimate; staged and concurrent, both REACHTOUCH, share it). An epsilon-greedy
+learner then tops out near 1 - epsilon (0.8 for the paper's 0.2). The spread is the standard
+deviation over trials.
 """
 
 from __future__ import annotations
