@@ -8,6 +8,7 @@ import pytest
 
 from cbl.kinematic import KinematicPlant
 from cbl.lang.load import load_program
+from cbl.runtime.binding import CyclingBinder
 from cbl.runtime.interpreter import Interpreter
 
 
@@ -91,21 +92,22 @@ def test_an_engaged_controller_is_kept_by_the_next_action(programs_dir):
     assert composite[0].binding[1] == ("x_sat", "arm_left")  # tried first, and failed
 
 
+class Recording(CyclingBinder):
+    """A cycling binder that keeps every outcome it is told: (action, context, binding, success)."""
+
+    def __init__(self, robot):
+        super().__init__(robot)
+        self.outcomes = []
+
+    def record(self, action, context, binding, success):
+        self.outcomes.append((action.text, dict(context), binding, success))
+
+
 def test_every_option_tried_is_recorded_in_the_context_of_the_first_choice(by_hand):
     """The large ball, one hand at a time: the left hand pushes the ball away and fails, then
     the right one is tried on the displaced ball, and so on. Every outcome answers the same
     question (which hand, for this ball as it was when the choice was first made), so all are
     recorded with that context, not where the ball had been pushed to."""
-    from cbl.runtime.binding import CyclingBinder
-
-    class Recording(CyclingBinder):
-        def __init__(self, robot):
-            super().__init__(robot)
-            self.outcomes = []
-
-        def record(self, action, context, binding, success):
-            self.outcomes.append((action.text, dict(context), binding, success))
-
     binder = Recording(by_hand.robot)
     plant = KinematicPlant(by_hand.robot)
     Interpreter(by_hand, plant, binder=binder).run_episode(
@@ -115,23 +117,6 @@ def test_every_option_tried_is_recorded_in_the_context_of_the_first_choice(by_ha
     first = composite[0][1]["position"]
     assert all(list(o[1]["position"]) == list(first) for o in composite)
     assert np.linalg.norm(plant.context()["position"] - first) > 0.05  # the ball did move
-
-
-class _Recording:
-    """A cycling binder that keeps every outcome it is told."""
-
-    def __new__(cls, robot):
-        from cbl.runtime.binding import CyclingBinder
-
-        class Recording(CyclingBinder):
-            def __init__(self, robot):
-                super().__init__(robot)
-                self.outcomes = []
-
-            def record(self, action, context, binding, success):
-                self.outcomes.append((action.text, binding, success))
-
-        return Recording(robot)
 
 
 def test_contact_made_then_lost_is_one_failure_not_a_success(by_hand):
@@ -147,7 +132,7 @@ def test_contact_made_then_lost_is_one_failure_not_a_success(by_hand):
                 return True
             return by_predicates
 
-    binder = _Recording(by_hand.robot)
+    binder = Recording(by_hand.robot)
     plant = KinematicPlant(by_hand.robot)
     ep = Interpreter(by_hand, plant, binder=binder,
                      policies={"reach_touch_by_hand": ContactIsProgress()}).run_episode(
@@ -155,7 +140,7 @@ def test_contact_made_then_lost_is_one_failure_not_a_success(by_hand):
     states = [t.next_state for t in ep.result.transitions if t.depth == 0]
     assert not ep.goal and any(s[2] in "01" for s in states)  # contact was made, and lost
     composite = [o for o in binder.outcomes if "<|" in o[0]]
-    assert composite and not any(ok for _, _, ok in composite), composite
+    assert composite and not any(ok for _, _, _, ok in composite), composite
 
 
 SHORT = """robot dexter
@@ -181,30 +166,14 @@ def test_a_reach_that_converged_short_is_a_failure_once_another_hand_touches(pro
     from cbl.lang.load import check_text
 
     checked = check_text(SHORT, "<test>", base_dir=programs_dir)
-    binder = _Recording(checked.robot)
+    binder = Recording(checked.robot)
     ep = Interpreter(checked, KinematicPlant(checked.robot), binder=binder).run_episode(
         "short", scene="small_right")
     assert ep.goal
-    reach = [(b, ok) for text, b, ok in binder.outcomes if text == "reach(x, arm)"]
+    reach = [(b, ok) for text, _, b, ok in binder.outcomes if text == "reach(x, arm)"]
     assert reach and all(b == (("x_sat", "arm_left"),) and not ok for b, ok in reach), reach
-    won = [b for text, b, ok in binder.outcomes if ok]
+    won = [b for _, _, b, ok in binder.outcomes if ok]
     assert won and all(("x_sat", "arm_right") in b for b in won), binder.outcomes
-
-
-HOLD = """robot dexter
-potential reach : x -> theta = quadratic()
-potential touch : f -> theta = quadratic(reference = 2.0)
-program hold {
-    actions { touch(f, hand) <| reach(x, arm)   touch(f, hand) }
-    state (reach, touch)
-    policy {
-        (_, 0) => touch(f, hand)
-        (_, _) => touch(f, hand) <| reach(x, arm)
-    }
-    goal (_, 1)
-    limit 12
-}
-"""
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -215,7 +184,7 @@ def test_two_hands_hold_the_large_ball_while_touch_alone_closes_the_fingers(prog
     contact was made; MuJoCo's three-link fingers 1.6-2.2 N.)"""
     from cbl.lang.load import check_text
 
-    checked = check_text(HOLD, "<test>", base_dir=programs_dir)
-    ep, plant = run(checked, "hold", "large_center", seed=seed, only=["arm_both", "hand_both"])
+    checked = check_text(ENGAGED, "<test>", base_dir=programs_dir)
+    ep, plant = run(checked, "engaged", "large_center", seed=seed, only=["arm_both", "hand_both"])
     assert ep.goal and len(ep.result.transitions) <= 4, [t.next_state for t in ep.result.transitions]
     assert min(plant.signal("f_hand_both")) > 0.5
