@@ -8,7 +8,7 @@ thing through ``cbl learn`` and times it.
 
     python benchmarks/experiment.py --plant mujoco --sample 2
     python benchmarks/experiment.py --plant kinematic --sample 4
-    python benchmarks/experiment.py --plant kinematic --full --jobs 2
+    python benchmarks/experiment.py --plant kinematic --full --jobs 2 --out DIR
 """
 
 from __future__ import annotations
@@ -84,9 +84,12 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=100, help="trials of the full run")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--full", action="store_true", help="run the whole thing with cbl learn")
+    ap.add_argument("--out", type=Path, help="with --full: keep cbl learn's outputs here (else a "
+                    "temporary folder)")
     a = ap.parse_args()
     if a.full:
-        with tempfile.TemporaryDirectory() as out:
+        with tempfile.TemporaryDirectory() as tmp:
+            out = str(a.out) if a.out else tmp
             t = time.perf_counter()
             cmd = [sys.executable, "-m", "cbl.cli", "learn", str(FILE), "--out", out,
                    "--plant", a.plant, "--trials", str(a.trials), "--episodes", str(a.episodes),
