@@ -169,3 +169,38 @@ def test_one_hand_cannot_hold_the_large_ball(fixed_hands, plant, hand):
         ep, _ = run(fixed_hands, plant, hand, "large_center", seed, sensors=(HANDS[hand][0],))
         missed += (not ep.goal) and ball_moved(plant) > 0.2
     assert missed >= 2, (hand, missed)
+
+
+@pytest.fixture(scope="module")
+def psi(by_hand):
+    """A procedural policy taught the paper's rule (Fig. 8) by cycle-through on synthetic
+    contexts of Dexter's scenes, used (not trained) on the MuJoCo robot."""
+    from cbl.lang.checked import ControllerAction
+    from cbl.learn.binder import ProceduralBinder
+    from cbl.learn.procedural import ProceduralPolicy
+    from cbl.learn.synthetic import train_by_cycling
+
+    rng = np.random.default_rng(0)
+    action = next(a for a in by_hand.programs["reach_touch_by_hand"].actions
+                  if isinstance(a, ControllerAction) and len(a.primitives) == 2)
+    p = ProceduralPolicy(("position", "velocity", "volume"), by_hand.robot, rng)
+    p.choices(action.text, action)
+    train_by_cycling(p, action.text, by_hand.robot, 150, rng)
+    return ProceduralBinder(p, learning=False)
+
+
+def test_psi_binds_both_hands_to_the_large_ball_and_they_keep_it(by_hand, plant, psi):
+    """With psi, reach_touch_by_hand binds both arms and hands to the perceived large ball at the
+    first try (no one-handed attempt pushes it away first) and touches it at 2 N."""
+    ok = 0
+    for seed in range(3):
+        forces = Forces(plant, ("f_hand_both",))
+        interp = Interpreter(by_hand, plant, binder=psi, observers=[forces],
+                             params=run_params("mujoco", by_hand.robot))
+        ep = interp.run_episode("reach_touch_by_hand", scene="large_center", seed=seed)
+        used = {e for t in ep.top_transitions if t.binding for _, e in t.binding}
+        assert used == {"arm_both", "hand_both"}, (seed, used)
+        if ep.goal and forces.last and ball_moved(plant) < 0.05:
+            ok += bool(np.all(np.abs(forces.last[-1][1] - 2.0) < 0.5))
+    assert ok >= 2, ok
+

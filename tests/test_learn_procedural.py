@@ -14,7 +14,7 @@ from sklearn.tree import DecisionTreeClassifier
 from cbl.errors import CblDataError, CblResourceError, CblRuntimeError, CblTypeError
 from cbl.lang.checked import ControllerAction, PrimitiveDef, Slot
 from cbl.learn.procedural import ProceduralPolicy
-from cbl.learn.synthetic import paper_effector, scene_context
+from cbl.learn.synthetic import paper_binding_ok, paper_effector, scene_context, train_by_cycling
 from cbl.learn.tree_json import predict_json
 from cbl.robot import robot_by_name
 
@@ -32,11 +32,6 @@ def reach_ok(c, b) -> bool:
     return b["reach.effector"] == paper_effector(c)
 
 
-def touch_reach_ok(c, b) -> bool:
-    """The paper's rule for the arm, and the hand on that arm."""
-    return reach_ok(c, b) and b["touch.effector"] == b["reach.effector"].replace("arm", "hand")
-
-
 def policy(seed: int = 0, **params) -> ProceduralPolicy:
     p = ProceduralPolicy(FEATURES, DEXTER, np.random.default_rng(seed), **params)
     p.choices(REACH.text, REACH)
@@ -45,19 +40,8 @@ def policy(seed: int = 0, **params) -> ProceduralPolicy:
 
 
 def train(p: ProceduralPolicy, action: ControllerAction, ok, episodes: int, seed: int) -> list[int]:
-    """Cycle-through episodes: try bindings in rank order until one works; fit once per episode.
-    Returns the number of tries per episode."""
-    rng = np.random.default_rng(seed)
-    tries = []
-    for _ in range(episodes):
-        c = scene_context(DEXTER, SCENES[rng.integers(len(SCENES))], rng)
-        for k, b in enumerate(p.rank(action.text, c), 1):
-            p.record(action.text, c, b, ok(c, b))
-            if ok(c, b):
-                break
-        tries.append(k)
-        p.fit()
-    return tries
+    """Cycle-through episodes; the number of tries per episode."""
+    return train_by_cycling(p, action.text, DEXTER, episodes, np.random.default_rng(seed), ok)
 
 
 def held_out(n: int, seed: int):
@@ -69,7 +53,7 @@ def held_out(n: int, seed: int):
 def trained() -> ProceduralPolicy:
     p = policy(1)
     train(p, REACH, reach_ok, 150, seed=2)
-    train(p, TOUCH_REACH, touch_reach_ok, 150, seed=3)
+    train(p, TOUCH_REACH, paper_binding_ok, 150, seed=3)
     return p
 
 
@@ -87,7 +71,7 @@ def test_tree_recovers_the_papers_rules(trained):
 
 def test_rank_puts_the_right_binding_of_a_composite_first(trained):
     contexts = held_out(350, seed=98)
-    assert np.mean([touch_reach_ok(c, trained.rank(TOUCH_REACH.text, c)[0]) for c in contexts]) >= 0.95
+    assert np.mean([paper_binding_ok(c, trained.rank(TOUCH_REACH.text, c)[0]) for c in contexts]) >= 0.95
     ranked = trained.rank(TOUCH_REACH.text, contexts[0])
     assert len(ranked) == 3 and len({json.dumps(b, sort_keys=True) for b in ranked}) == 3
 
