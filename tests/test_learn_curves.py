@@ -8,7 +8,7 @@ import io
 import numpy as np
 import pytest
 
-from cbl.learn.curves import curve_of, curves_csv, episodes_to, shared_optima, summary_of
+from cbl.learn.curves import curve_of, curves_csv, episodes_to, greedy_per_scene, shared_optima, summary_of
 
 
 def doc(records, stages=((2, ("a",)), (2, ("b",)))):
@@ -52,6 +52,18 @@ def test_summary_counts_episodes_to_90_percent_over_a_full_window():
     assert s["episodes_to_90_percent"] == 18  # 0.72 = 0.9 x 0.8 first reached at episode 18
     assert s["final_mean"] == pytest.approx(1.0) and s["trials"] == 1
     assert episodes_to(c, 2.0) is None
+
+
+def test_the_greedy_policies_are_summarised_per_scene_against_the_optimum():
+    d1, d2 = doc([("a", 1, 2)]), doc([("a", 1, 2)])
+    d1["greedy"] = [{"scene": "a", "goal": True, "reward": 1.0, "transitions": 4},
+                    {"scene": "b", "goal": False, "reward": 0.0, "transitions": 30}]
+    d2["greedy"] = [{"scene": "a", "goal": True, "reward": 1.0, "transitions": 2}]
+    g = greedy_per_scene([d1, d2], {"a": 0.5, "b": 0.25})
+    assert g["a"] == {"runs": 2, "goal": 1.0, "transitions": 3.0, "normalised": pytest.approx(0.75)}
+    assert g["b"] == {"runs": 1, "goal": 0.0, "transitions": 30.0, "normalised": 0.0}
+    assert g["mean"] == pytest.approx(0.5)  # (0.5 + 1 + 0) / 3
+    assert greedy_per_scene([doc([("a", 1, 2)])], {"a": 0.5}) == {}
 
 
 def test_csv_has_a_row_per_condition_and_episode():

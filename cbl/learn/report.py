@@ -19,7 +19,7 @@ import numpy as np
 from cbl.errors import CblUsageError
 from cbl.lang.checked import CheckedProgram
 from cbl.learn import figures
-from cbl.learn.curves import Curve, curve_of, curves_csv, shared_optima, summary_of
+from cbl.learn.curves import Curve, curve_of, curves_csv, greedy_per_scene, shared_optima, summary_of
 from cbl.learn.store import save_policy
 
 
@@ -40,6 +40,7 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
         curves.append(c)
         summary[name] = summary_of(c)
         summary[name]["optimum_from"] = measured_in
+        summary[name]["greedy"] = greedy_per_scene(ds, optimum)
         written += _policy_outputs(checked, name, ds[-1], out / name)
     if not curves:
         return written
