@@ -60,10 +60,11 @@ def test_the_greedy_policies_are_summarised_per_scene_against_the_optimum():
                     {"scene": "b", "goal": False, "reward": 0.0, "transitions": 30}]
     d2["greedy"] = [{"scene": "a", "goal": True, "reward": 1.0, "transitions": 2}]
     g = greedy_per_scene([d1, d2], {"a": 0.5, "b": 0.25})
-    assert g["a"] == {"runs": 2, "goal": 1.0, "transitions": 3.0, "normalised": pytest.approx(0.75)}
-    assert g["b"] == {"runs": 1, "goal": 0.0, "transitions": 30.0, "normalised": 0.0}
+    a, b = g["scenes"]["a"], g["scenes"]["b"]
+    assert a == {"runs": 2, "goal": 1.0, "transitions": 3.0, "normalised": pytest.approx(0.75)}
+    assert b == {"runs": 1, "goal": 0.0, "transitions": 30.0, "normalised": 0.0}
     assert g["mean"] == pytest.approx(0.5)  # (0.5 + 1 + 0) / 3
-    assert greedy_per_scene([doc([("a", 1, 2)])], {"a": 0.5}) == {}
+    assert greedy_per_scene([doc([("a", 1, 2)])], {"a": 0.5}) == {"mean": None, "scenes": {}}
 
 
 def test_csv_has_a_row_per_condition_and_episode():

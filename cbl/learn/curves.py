@@ -83,9 +83,10 @@ def curve_of(condition: str, docs: Sequence[dict[str, Any]], epsilon: float = 0.
 def greedy_per_scene(docs: Sequence[dict[str, Any]], optimum: dict[str, float]) -> dict[str, Any]:
     """The learned policies themselves, without exploration: over every trial's greedy runs
     after learning (one per scene of the last stage), per scene the runs, the share that reached
-    the goal, the mean transitions and the mean normalised reward per transition, and over all
-    of them ``mean``. The gap between ``mean`` and 1 is what the policies still lack; the
-    gap between the curve's end and ``mean`` is what exploration costs."""
+    the goal, the mean transitions and the mean normalised reward per transition (``scenes``),
+    and over all of them ``mean`` (None without greedy runs). The gap between ``mean`` and 1 is
+    what the policies still lack; the gap between the curve's end and ``mean`` is what
+    exploration costs."""
     by: dict[str, list[tuple[float, int, bool]]] = {}
     for d in docs:
         for g in d.get("greedy", []):
@@ -93,14 +94,13 @@ def greedy_per_scene(docs: Sequence[dict[str, Any]], optimum: dict[str, float]) 
             rpt = g["reward"] / g["transitions"] if g["transitions"] else 0.0
             by.setdefault(g["scene"], []).append(
                 (rpt / opt if opt else 0.0, int(g["transitions"]), bool(g["goal"])))
-    out: dict[str, Any] = {}
+    scenes: dict[str, Any] = {}
     for scene, runs in by.items():
         v = np.array(runs, dtype=float)
-        out[scene] = {"runs": len(runs), "goal": float(v[:, 2].mean()),
-                      "transitions": float(v[:, 1].mean()), "normalised": float(v[:, 0].mean())}
-    if by:
-        out["mean"] = float(np.mean([r[0] for runs in by.values() for r in runs]))
-    return out
+        scenes[scene] = {"runs": len(runs), "goal": float(v[:, 2].mean()),
+                         "transitions": float(v[:, 1].mean()), "normalised": float(v[:, 0].mean())}
+    values = [r[0] for runs in by.values() for r in runs]
+    return {"mean": float(np.mean(values)) if values else None, "scenes": scenes}
 
 
 def trailing_mean(x: np.ndarray, window: int = 10) -> np.ndarray:

@@ -11,12 +11,15 @@ cycle-through.
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 import numpy as np
 
 from cbl.errors import CblResourceError, did_you_mean
 from cbl.robot import Range, Robot
+
+if TYPE_CHECKING:
+    from cbl.learn.procedural import ProceduralPolicy
 
 LARGE_RADIUS = 0.08  # m: between Dexter's small (<= 0.04) and large (>= 0.12) objects
 STILL_SPEED = 0.05  # m/s along y
@@ -61,7 +64,7 @@ def paper_binding_ok(context: dict[str, object], binding: Mapping[str, str]) -> 
     return True
 
 
-def train_by_cycling(policy: Any, action_key: str, robot: Robot, episodes: int,
+def train_by_cycling(policy: ProceduralPolicy, action_key: str, robot: Robot, episodes: int,
                      rng: np.random.Generator,
                      ok: Callable[[dict[str, object], Mapping[str, str]], bool] = paper_binding_ok,
                      scenes: Sequence[str] | None = None) -> list[int]:
