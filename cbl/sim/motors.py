@@ -72,7 +72,7 @@ class Commands:
     def commit(self, d: mujoco.MjData) -> None:
         """Integrate this tick's commands and write the servo targets."""
         m, lo, hi, cmd = self.m, self._lo, self._hi, self.q
-        q, band = self._qpos.take(m.qadr, out=self._meas), m.band  # measured(d)
+        q, band = self.measured(d), m.band
         np.subtract(q, band, out=lo)
         np.minimum(lo, cmd, out=lo)
         np.add(q, band, out=hi)
@@ -82,10 +82,7 @@ class Commands:
         self.pending.fill(0.0)
         _clip(cmd, lo, hi, out=cmd)
         _clip(cmd, m.lower, m.upper, out=cmd)
-        if self._by_actuator is not None:  # write(d)
-            cmd.take(self._by_actuator, out=self._ctrl_all)
-        else:
-            self.write(d)
+        self.write(d)
 
     def write(self, d: mujoco.MjData) -> None:
         if self._by_actuator is not None:

@@ -87,11 +87,9 @@ class Stereo:
             u, v = u + rng.normal(0.0, vision.pixel_noise), v + rng.normal(0.0, vision.pixel_noise)
         if not cam.inside(c.width, c.height, u, v):
             return None
-        if vision.occlusion:
-            np.subtract(p, eye, out=self._vec)  # the line of sight to the centre first
-            mujoco.mj_ray(self.m, self.d, eye, self._vec, None, 1, -1, self._hit)
-            if self._hit.item(0) != obj.geom and self._rim_hidden(eye, p, obj, r):
-                return None
+        # the line of sight to the centre first, then (blocked) to the silhouette
+        if vision.occlusion and self._first(eye, p) != obj.geom and self._rim_hidden(eye, p, obj, r):
+            return None
         return Blob(u, v, r_px)
 
     def _rim_hidden(self, eye: np.ndarray, p: np.ndarray, obj: ObjectBinding, r: float) -> bool:
