@@ -10,8 +10,8 @@
                        "tree": TREE or null, "fitted": N}}}
 
 ``x`` rows hold ``null`` for an unknown (NaN) feature; ``TREE`` is :mod:`cbl.learn.tree_json`'s,
-fitted on the first ``fitted`` outcomes (its classes are 2 * binding index + success). The per-cell outcome
-counts are not stored: loading recounts them from the data and the tree.
+fitted on the successes among the first ``fitted`` outcomes (its classes are binding indices).
+The per-cell outcome counts are not stored: loading recounts them from the data and the tree.
 """
 
 from __future__ import annotations
