@@ -188,3 +188,30 @@ def test_two_hands_hold_the_large_ball_while_touch_alone_closes_the_fingers(prog
     ep, plant = run(checked, "engaged", "large_center", seed=seed, only=["arm_both", "hand_both"])
     assert ep.goal and len(ep.result.transitions) <= 4, [t.next_state for t in ep.result.transitions]
     assert min(plant.signal("f_hand_both")) > 0.5
+
+
+def test_a_discrete_feature_is_X_in_the_state_until_the_object_is_perceived():
+    """A flat program's state bits (locale, scale, motion) do not invent an object before the
+    robot has seen one: X while the ball is out of view, its value names once found."""
+    from pathlib import Path
+
+    from cbl.lang.load import check_text
+
+    src = """robot dexter
+import "saccade_track.cbl"
+program look {
+    actions { saccade_track }
+    state (saccade_track, locale, scale, motion)
+    policy { (_, _, _, _) => saccade_track }
+    goal (1, _, _, _)
+    limit 3
+}
+"""
+    checked = check_text(src, "<look>", base_dir=Path(__file__).parents[1] / "programs")
+    plant = KinematicPlant(checked.robot)
+    plant.reset("small_hidden", 3)
+    assert plant.context()["locale"] is None  # out of view at the start
+    ep = Interpreter(checked, plant).run_episode("look", scene="small_hidden", seed=3)
+    top = [t for t in ep.result.transitions if t.depth == 0]
+    assert top[0].state == ("X", "X", "X", "X")
+    assert ep.goal and top[-1].next_state == ("1", "left", "small", "still")

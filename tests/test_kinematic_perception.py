@@ -25,11 +25,32 @@ def visible(plant, scene, seeds=range(20)):
 
 
 def test_before_anything_is_perceived(plant):
+    """Nothing perceived is nothing known (as in the MuJoCo plant): no made-up object at the
+    origin for psi's tree or the flat learner's state bits."""
     plant.reset(None, 0)
     ctx = plant.context()
     assert plant.signal("x_sat") is None and plant.signal("q_sat") is None
-    assert not ctx["position"].any() and not ctx["velocity"].any() and ctx["volume"][0] == 0.0
-    assert (ctx["locale"], ctx["scale"], ctx["motion"]) == ("right", "small", "still")
+    assert all(ctx[k] is None for k in ("position", "velocity", "volume", "locale", "scale",
+                                        "motion")), ctx
+
+
+def test_an_object_out_of_view_at_the_start_is_unknown_until_seen():
+    """small_hidden starts outside both views: its features are None, then the head finds it."""
+    from pathlib import Path
+
+    from cbl.lang.load import load_program
+    from cbl.plants import run_params
+    from cbl.runtime.interpreter import Interpreter
+
+    checked = load_program(Path(__file__).parents[1] / "programs" / "saccade_track.cbl")
+    plant = KinematicPlant(checked.robot)
+    plant.reset("small_hidden", 3)
+    assert plant.context()["position"] is None and plant.context()["locale"] is None
+    interp = Interpreter(checked, plant, params=run_params("kinematic", checked.robot))
+    ep = interp.run_episode("saccade_track", scene="small_hidden", seed=3)
+    ctx = plant.context()
+    assert ep.goal and ctx["locale"] == "left" and ctx["motion"] == "still"
+    assert np.allclose(ctx["position"], plant.ball.position, atol=0.02)
 
 
 @pytest.mark.parametrize("scene", ["small_front", "small_right", "large_center"])

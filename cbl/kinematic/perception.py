@@ -12,9 +12,9 @@ The object model (the context features F of the paper) is updated on every frame
 ``window`` perceived frames, ``volume`` = 4/3 pi r_hat^3; ``locale`` is ``left`` when
 position y < 0, ``scale`` is ``large`` when r_hat exceeds ``large_radius``, ``motion`` is
 ``left`` / ``right`` when velocity y is below / above -+``motion_threshold`` (left: toward -y),
-else ``still``. When the ball leaves the views the model keeps its last values. Before the
-ball has ever been perceived: position and velocity zeros, volume 0, ``right``, ``small``,
-``still`` (the values those rules give for zeros).
+else ``still``. When the ball leaves the views the model keeps its last values. A feature
+not perceived yet is None, as in the MuJoCo plant's object model: position, volume, locale and
+scale until the ball has been in both views, velocity and motion until it has been seen twice.
 """
 
 from __future__ import annotations
@@ -40,15 +40,15 @@ class Perception:
         self.x_hat: tuple[float, float, float] | None = None
         self.r_hat = 0.0
         self._history: deque[tuple[float, tuple[float, float, float]]] = deque(maxlen=window + 1)
-        self.velocity = (0.0, 0.0, 0.0)
+        self.velocity: tuple[float, float, float] | None = None
         self.seen = False
-        self._context: dict[str, np.ndarray | str] | None = None
+        self._context: dict[str, np.ndarray | str | None] | None = None
 
     def clear(self) -> None:
         self.q_left = self.q_right = self.x_hat = None
         self.r_hat = 0.0
         self._history.clear()
-        self.velocity = (0.0, 0.0, 0.0)
+        self.velocity = None
         self.seen = False
         self._context = None
 
@@ -95,27 +95,30 @@ class Perception:
         self.seen = True
         self._context = None
 
-    def context(self) -> Mapping[str, np.ndarray | str]:
+    def context(self) -> Mapping[str, np.ndarray | str | None]:
         """The object model as context features: fresh read-only arrays, rebuilt only when the
-        model changed, so a caller may keep what it got."""
+        model changed, so a caller may keep what it got; None where not perceived yet."""
         if self._context is None:
             self._context = self._build()
         return self._context
 
-    def _build(self) -> dict[str, np.ndarray | str]:
-        pos = self._history[-1][1] if self.seen else (0.0, 0.0, 0.0)
+    def _build(self) -> dict[str, np.ndarray | str | None]:
         vel = self.velocity
-        r = self.r_hat if self.seen else 0.0
-        out: dict[str, np.ndarray | str] = {
+        motion = None if vel is None else (
+            "left" if vel[1] < -self.motion_threshold
+            else "right" if vel[1] > self.motion_threshold else "still")
+        if not self.seen:
+            return {"position": None, "velocity": None, "volume": None,
+                    "locale": None, "scale": None, "motion": None}
+        pos, r = self._history[-1][1], self.r_hat
+        return {
             "position": _frozen(pos),
-            "velocity": _frozen(vel),
+            "velocity": None if vel is None else _frozen(vel),
             "volume": _frozen((4.0 / 3.0 * math.pi * r ** 3,)),
             "locale": "left" if pos[1] < 0.0 else "right",
             "scale": "large" if r > self.large_radius else "small",
-            "motion": ("left" if vel[1] < -self.motion_threshold
-                       else "right" if vel[1] > self.motion_threshold else "still"),
+            "motion": motion,
         }
-        return out
 
 
 def _noisy(g: HeadGeometry, q: tuple[float, float] | None, du: float, dv: float

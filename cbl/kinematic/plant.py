@@ -140,7 +140,7 @@ class KinematicPlant:
         if moved and not math.isfinite(float(self.q @ self.q)):
             self._status = "the joint configuration is not finite (a command was NaN or infinite)"
 
-    def context(self) -> Mapping[str, np.ndarray | str]:
+    def context(self) -> Mapping[str, np.ndarray | str | None]:
         return self._perception.context()
 
     def reset(self, scene: str | None, seed: int) -> None:

@@ -80,8 +80,9 @@ class _Run:
         context = self.interp.plant.context() if self.has_features else None
         out = []
         for i, item in enumerate(self.program.state):
-            if item.kind == "feature":
-                out.append(str(context.get(item.name, UNKNOWN)))
+            if item.kind == "feature":  # a value name, X while not perceived
+                v = context.get(item.name)
+                out.append(UNKNOWN if v is None else str(v))
             elif item.kind == "program":
                 out.append(self.sub.get(item.name, UNKNOWN))
             elif i not in self.seen:
