@@ -8,7 +8,7 @@ import pytest
 
 from cbl.kinematic import KinematicPlant
 from cbl.lang.load import load_program
-from cbl.runtime.binding import CyclingBinder
+from cbl.runtime.binding import CyclingBinder, compatible_bindings
 from cbl.runtime.interpreter import Interpreter
 
 
@@ -215,3 +215,42 @@ program look {
     top = [t for t in ep.result.transitions if t.depth == 0]
     assert top[0].state == ("X", "X", "X", "X")
     assert ep.goal and top[-1].next_state == ("1", "left", "small", "still")
+
+
+class BySide:
+    """A binder that ranks by the perceived side of the object (the right arm first while
+    nothing is perceived) and keeps what it is told: a stand-in for a learned psi."""
+
+    def __init__(self, robot):
+        self.cycling = CyclingBinder(robot)
+        self.ranked, self.recorded = [], []
+
+    def rank(self, action, context, only):
+        out = compatible_bindings(action, self.cycling.robot, only)
+        pos = context.get("position")
+        side = "right" if pos is None or pos[1] > 0 else "left"
+        out.sort(key=lambda b: not all(e.endswith(side) for _, e in b))
+        self.ranked.append((pos is not None, out[0]))
+        return out
+
+    def record(self, action, context, binding, success):
+        self.recorded.append((binding, success))
+
+
+def test_a_choice_made_before_the_object_is_seen_is_ranked_again_once_it_is(by_hand):
+    """small_left starts out of view: the first choice (made blind, the right arm) gets no
+    reference and is let go; when saccade_track finds the ball, that arm's reach has a
+    reference but never ran with one, so it is not kept: the binder ranks again with the
+    perceived position and the left hand touches, with no right-handed attempt judged."""
+    plant = KinematicPlant(by_hand.robot)
+    seed = next(s for s in range(20)
+                if plant.reset("small_left", s) or plant.context()["position"] is None)
+    binder = BySide(by_hand.robot)
+    ep = Interpreter(by_hand, plant, binder=binder).run_episode(
+        "reach_touch_by_hand", scene="small_left", seed=seed)
+    assert ep.goal
+    seen_first, first = binder.ranked[0]
+    assert not seen_first and ("x_sat", "arm_right") in first  # the blind first choice
+    assert any(seen for seen, _ in binder.ranked)
+    assert binder.recorded and all(("x_sat", "arm_left") in b for b, _ in binder.recorded)
+    assert ("f_hand_left", "hand_left") in last_binding(ep)

@@ -139,6 +139,7 @@ class Interpreter:
         self._composites: dict[tuple[str, Binding], Composite] = {}
         self._cycles: dict[str, _Cycle] = {}
         self._had_reference: set[str] = set()  # controllers that have had a reference this episode
+        self._driven: set[str] = set()  # controllers that ran with a reference this episode
         self._earned: set[str] = set()  # controllers engaged at a rewarded or goal transition
         self._wins: list[tuple[ControllerAction, dict[str, object], Binding]] = []
         self._rewards: dict[str, RewardFunction] = {}
@@ -178,6 +179,7 @@ class Interpreter:
         self._predicates.clear()
         self._cycles.clear()
         self._had_reference.clear()
+        self._driven.clear()
         self._earned.clear()
         self._wins.clear()
         self._transitions = []
@@ -325,6 +327,7 @@ class Interpreter:
         if self.observers.tickers and not self.observers.wants_tick(self.ticks):
             # the tick that ended the action is always shown, whatever the decimation
             self._tick_view(run, action, prims, preds, keys, every=True)
+        self._driven.update(k for k, pred in zip(keys, preds) if pred.symbol in (MOVING, CONVERGED))
         self._remember(run, action, binding, preds)
         return reason
 
@@ -442,10 +445,13 @@ class Interpreter:
 
     def _keeps_engaged(self, run: _Run, action: ControllerAction, binding: Binding) -> bool:
         """Does ``binding`` bind every primitive whose potential the state shows engaged (its
-        current controller at ``0`` or ``1``) to that same controller?"""
+        current controller at ``0`` or ``1``, and that controller has run with a reference
+        this episode) to that same controller? A controller let go for want of a reference is
+        not engaged when the reference appears later (the head found the ball): the choice
+        made before the object was perceived is not kept, psi ranks again with what is seen."""
         for p, (s, e) in zip(action.primitives, binding):
             key = run.current.get(p.potential)
-            if key is None or key == controller_key(p.potential, s, e):
+            if key is None or key == controller_key(p.potential, s, e) or key not in self._driven:
                 continue
             pred = self._predicates.get(key)
             if pred is not None and pred.symbol in (MOVING, CONVERGED):
