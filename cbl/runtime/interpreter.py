@@ -139,7 +139,7 @@ class Interpreter:
         self._composites: dict[tuple[str, Binding], Composite] = {}
         self._cycles: dict[str, _Cycle] = {}
         self._had_reference: set[str] = set()  # controllers that have had a reference this episode
-        self._driven: set[str] = set()  # controllers that ran with a reference this episode
+        self._driven: set[str] = set()  # controllers that ended a step they ran at 0 or 1
         self._earned: set[str] = set()  # controllers engaged at a rewarded or goal transition
         self._wins: list[tuple[ControllerAction, dict[str, object], Binding]] = []
         self._rewards: dict[str, RewardFunction] = {}
@@ -445,10 +445,11 @@ class Interpreter:
 
     def _keeps_engaged(self, run: _Run, action: ControllerAction, binding: Binding) -> bool:
         """Does ``binding`` bind every primitive whose potential the state shows engaged (its
-        current controller at ``0`` or ``1``, and that controller has run with a reference
-        this episode) to that same controller? A controller let go for want of a reference is
-        not engaged when the reference appears later (the head found the ball): the choice
-        made before the object was perceived is not kept, psi ranks again with what is seen."""
+        current controller at ``0`` or ``1``, and that controller has ended a step it ran at
+        ``0`` or ``1`` this episode) to that same controller? A controller let go for want of
+        a reference is not engaged when the reference appears later (the head found the ball):
+        the choice made before the object was perceived is not kept, psi ranks again with what
+        is seen."""
         for p, (s, e) in zip(action.primitives, binding):
             key = run.current.get(p.potential)
             if key is None or key == controller_key(p.potential, s, e) or key not in self._driven:
