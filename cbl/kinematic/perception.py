@@ -103,13 +103,13 @@ class Perception:
         return self._context
 
     def _build(self) -> dict[str, np.ndarray | str | None]:
+        if not self.seen:
+            return {"position": None, "velocity": None, "volume": None,
+                    "locale": None, "scale": None, "motion": None}
         vel = self.velocity
         motion = None if vel is None else (
             "left" if vel[1] < -self.motion_threshold
             else "right" if vel[1] > self.motion_threshold else "still")
-        if not self.seen:
-            return {"position": None, "velocity": None, "volume": None,
-                    "locale": None, "scale": None, "motion": None}
         pos, r = self._history[-1][1], self.r_hat
         return {
             "position": _frozen(pos),
