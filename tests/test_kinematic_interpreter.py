@@ -219,14 +219,14 @@ program look {
 
 class BySide:
     """A binder that ranks by the perceived side of the object (the right arm first while
-    nothing is perceived) and keeps what it is told: a stand-in for a learned psi."""
+    nothing is perceived) and keeps what it ranked and was told: a stand-in for a learned psi."""
 
     def __init__(self, robot):
-        self.cycling = CyclingBinder(robot)
+        self.robot = robot
         self.ranked, self.recorded = [], []
 
     def rank(self, action, context, only):
-        out = compatible_bindings(action, self.cycling.robot, only)
+        out = compatible_bindings(action, self.robot, only)
         pos = context.get("position")
         side = "right" if pos is None or pos[1] > 0 else "left"
         out.sort(key=lambda b: not all(e.endswith(side) for _, e in b))
