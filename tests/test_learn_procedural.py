@@ -253,6 +253,45 @@ def test_misuse_is_a_clear_error():
         p.rank(REACH.text, {"position": np.zeros(3), "velocity": np.zeros(3)})
 
 
+def test_a_composite_teaches_its_objectives():
+    """psi is learned per objective (paper Eq. 10): the left arm and hand failing inside
+    ``touch <| reach`` put the left arm last for ``reach <| touch`` and for ``reach`` alone, in
+    the same episode (before any refit); the saved policy holds the two objectives only."""
+    reach_touch = ControllerAction((REACH.primitives[0], TOUCH))
+    p = policy(5)
+    p.choices(reach_touch.text, reach_touch)
+    c = held_out(1, seed=6)[0]
+    left = {"touch.sensor": "f_hand_left", "touch.effector": "hand_left",
+            "reach.sensor": "x_sat", "reach.effector": "arm_left"}
+    p.record(TOUCH_REACH.text, c, left, False)
+    assert sorted(p.models) == ["reach(x, arm)", "touch(f, hand)"]
+    assert p.rank(reach_touch.text, c)[-1] == left
+    assert p.rank(REACH.text, c)[-1] == {"reach.sensor": "x_sat", "reach.effector": "arm_left"}
+    scores = dict((b["reach.effector"], s) for b, s in p.scores(reach_touch.text, c))
+    assert scores == {"arm_left": pytest.approx(1 / 3 * 1 / 3), "arm_right": 0.25,
+                      "arm_both": 0.25}  # the product of the objectives' Laplace estimates
+    assert sorted(p.to_json()["actions"]) == ["reach(x, arm)", "touch(f, hand)"]
+
+
+def test_a_loaded_policy_ranks_a_composite_of_its_objectives(trained):
+    back = ProceduralPolicy.from_json(json.loads(json.dumps(trained.to_json())), DEXTER,
+                                      np.random.default_rng(0))
+    c = held_out(7, seed=8)
+    for ctx in c:  # not registered after loading: put together from the objectives (cbl query)
+        got = {tuple(sorted(b.items())): s for b, s in back.scores(TOUCH_REACH.text, ctx)}
+        want = {tuple(sorted(b.items())): s for b, s in trained.scores(TOUCH_REACH.text, ctx)}
+        assert got == want  # the same three bindings (a hand goes with its arm), the same odds
+    back.choices(TOUCH_REACH.text, TOUCH_REACH)  # a run registers it later: no conflict
+    assert back.rank(TOUCH_REACH.text, c[0])[0] == trained.rank(TOUCH_REACH.text, c[0])[0]
+
+
+def test_a_policy_of_format_1_is_refused_with_its_reason(trained):
+    d = json.loads(json.dumps(trained.to_json()))
+    d["actions"][TOUCH_REACH.text] = d["actions"][REACH.text]
+    with pytest.raises(CblDataError, match="per objective since format 2"):
+        ProceduralPolicy.from_json(d, DEXTER, np.random.default_rng(0))
+
+
 def forgeries():
     k = REACH.text
     return [

@@ -16,7 +16,7 @@ from cbl.lang.checked import ControllerAction, PrimitiveDef, Slot
 from cbl.learn.procedural import ProceduralPolicy
 from cbl.learn.qlearning import QTable
 from cbl.learn.store import (check_program, load_policy, make_policy, save_policy,
-                             source_hash, validate_policy)
+                             source_hash, validate_policy, VERSION)
 from cbl.learn.synthetic import paper_effector, scene_context
 from cbl.robot import robot_by_name
 
@@ -154,7 +154,7 @@ def edited(fn) -> str:
     ('{"format": "cbl-policy", "vers', "not JSON"),
     ("[1, 2]", "policy: must be an object"),
     ('{"format": "other"}', "policy.format: must be 'cbl-policy'"),
-    (edited(lambda d: d.update(version=2)), "newer than this CBL reads"),
+    (edited(lambda d: d.update(version=VERSION + 1)), "newer than this CBL reads"),
     (edited(lambda d: d.update(version="1")), "policy.version: must be an integer"),
     (edited(lambda d: d.update(extra=1)), "unknown key(s) extra"),
     (edited(lambda d: d["meta"].pop("program")), "policy.meta.program: missing"),

@@ -149,6 +149,8 @@ def test_a_run_teaches_psi_the_binding_that_touched(programs_dir):
     lv = Live("kinematic", write=[].append, scene="small_right")
     report = lv.run(dexter, "by_psi")
     assert report.result.outcome == "goal"
-    model = lv.learners["by_psi"][1].procedural.models["touch(f, hand) <| reach(x, arm)"]
-    won = [model.choices.labels[b] for b, ok in zip(model.binding, model.success) if ok]
-    assert won and all("hand_right" in label for label in won), won
+    proc = lv.learners["by_psi"][1].procedural
+    for objective, right in (("touch(f, hand)", "hand_right"), ("reach(x, arm)", "arm_right")):
+        model = proc.models[objective]  # psi is learned per objective, from the composite's run
+        won = [model.choices.labels[b] for b, ok in zip(model.binding, model.success) if ok]
+        assert won and all(right in label for label in won), (objective, won)

@@ -1,8 +1,9 @@
 """The procedural policy psi(a, f) = argmax_omega Pr(p = 1 | c_omega, a, f) (paper Eq. 10).
 
-For each abstract controller action (keyed by a stable string, e.g. ``ControllerAction.text``),
-over its compatible bindings omega (:mod:`cbl.learn.bindings`) and the context columns f
-(:mod:`cbl.learn.features`):
+psi is learned per *objective*: per primitive abstract action such as ``reach(x, arm)``, over
+its compatible bindings omega (:mod:`cbl.learn.bindings`) and the context columns f
+(:mod:`cbl.learn.features`). The paper's Fig. 8 is one such tree, "for choosing which arm to
+reach with", whichever composite the reach runs in. For each objective:
 
 - a decision tree (scikit-learn, ``criterion="entropy"`` as the paper's C4.5) is fitted to
   the successes, context -> the binding that made the declared transition. Its cells are the
@@ -13,30 +14,40 @@ over its compatible bindings omega (:mod:`cbl.learn.bindings`) and the context c
   counted, and Pr(success | omega, f) is Laplace's (s + 1) / (s + f + 2), 1/2 untried
   (:mod:`cbl.learn.success`).
 
+A composite (``touch(f, hand) <| reach(x, arm)``) is the paper's multi-objective case: "the
+set of procedural parameterizations that preserve the transitions of all objectives". Its
+bindings are ranked by the product of its objectives' estimates, and its outcome is recorded
+for each objective with that objective's part of the binding. So a right arm that failed
+inside ``touch <| reach`` counts against the right arm for ``reach <| touch`` and ``reach``
+too, in the same episode already.
+
 ``rank`` orders the bindings by that estimate, ties in a seeded random order: before any data
 the order is random; after a failure the bindings not yet tried there come next. That is the
 paper's "cycle-through": the interpreter tries the next binding in rank order when one does not
 make the declared transition, and records every outcome.
 
-``record`` counts an outcome at once (one walk down the tree); the tree itself refits only on
-``fit()`` (call it once per episode), and only when new outcomes arrived. sklearn is imported
+``record`` counts an outcome at once (one walk down each tree); the trees themselves refit only
+on ``fit()`` (call it once per episode), and only when new outcomes arrived. sklearn is imported
 only there: a policy loaded from JSON ranks and describes itself with :mod:`cbl.learn.tree_json`.
 """
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from typing import Any, Collection, Mapping
 
 import numpy as np
 
 from cbl.errors import CblDataError, CblRuntimeError, CblTypeError, did_you_mean
+from cbl.lang.checked import ControllerAction
 from cbl.learn.bindings import ActionChoices, ActionLike, Binding
 from cbl.learn.features import Context, FeatureEncoder
 from cbl.learn.success import laplace
 from cbl.learn.tree_json import CompiledTree, compile_tree, export_tree
 from cbl.learn.tree_view import ViewLeaf, policy_view, render
 from cbl.robot import Robot
+from cbl.runtime.binding import mounts_agree
 
 # the tree parameters a program may set: name -> (type, lowest value)
 TREE_PARAMS: dict[str, tuple[type, float]] = {
@@ -50,7 +61,7 @@ TREE_PARAMS: dict[str, tuple[type, float]] = {
 
 @dataclass
 class ActionModel:
-    """The outcomes, the tree and the per-cell outcome counts of one action."""
+    """The outcomes, the tree and the per-cell outcome counts of one objective."""
 
     choices: ActionChoices
     x: list[np.ndarray] = field(default_factory=list)
@@ -85,6 +96,22 @@ class ActionModel:
     def pending(self) -> int:
         return len(self.success) - self.fitted
 
+    def add(self, x: np.ndarray, i: int, success: bool) -> None:
+        """One outcome of binding ``i`` in encoded context ``x``."""
+        self.x.append(x)
+        self.binding.append(i)
+        self.success.append(bool(success))
+        self.counts[int(self.leaves(x[None, :])[0]), i, 0 if success else 1] += 1.0
+
+
+@dataclass(frozen=True)
+class Composite:
+    """An action of several objectives: its bindings, and for each objective with open slots
+    its key and, per binding of the composite, the index of that objective's part."""
+
+    choices: ActionChoices
+    parts: tuple[tuple[str, tuple[int, ...]], ...]
+
 
 class ProceduralPolicy:
     """psi(a, f) for every registered action, learned from recorded outcomes."""
@@ -98,22 +125,47 @@ class ProceduralPolicy:
         self.rng = rng
         self.params = check_tree_params(tree_params)
         self.seed: int | None = None  # the trees' random_state, drawn at the first fit
-        self.models: dict[str, ActionModel] = {}
+        self.models: dict[str, ActionModel] = {}  # objective (primitive text) -> its model
+        self.composites: dict[str, Composite] = {}  # composite action key -> its objectives
+        self._assembled: dict[str, Composite] = {}  # composites of a loaded policy's objectives
 
     @property
     def features(self) -> tuple[str, ...]:
         return self.encoder.names
 
     def choices(self, action_key: str, action: ActionLike) -> list[Binding]:
-        """Register ``action`` under ``action_key``; its compatible bindings, in a fixed order."""
+        """Register ``action`` under ``action_key`` (a composite: each of its objectives under
+        the primitive's text); its compatible bindings, in a fixed order."""
         c = ActionChoices.of(action, self.robot)
-        m = self.models.get(action_key)
+        prims = tuple(action.primitives if isinstance(action, ControllerAction) else action)
+        if len(prims) == 1:
+            self._objective(action_key, c)
+            return c.bindings()
+        known = self.composites.get(action_key)
+        if known is not None or action_key in self.models:
+            if known is None or known.choices != c:
+                raise CblDataError(f"the policy's bindings for '{action_key}' are not this "
+                                   "action's (was it learned for another program?)")
+            return c.bindings()
+        parts = []
+        bindings = c.bindings()
+        for p in prims:
+            pc = ActionChoices.of((p,), self.robot)
+            if not pc.slots:
+                continue  # a bound primitive: nothing to choose
+            self._objective(p.text, pc)
+            parts.append((p.text, tuple(pc.index({s.key: b[s.key] for s in pc.slots})
+                                        for b in bindings)))
+        self.composites[action_key] = Composite(c, tuple(parts))
+        return bindings
+
+    def _objective(self, key: str, c: ActionChoices) -> None:
+        m = self.models.get(key)
         if m is None:
-            self.models[action_key] = ActionModel(c)
+            self.models[key] = ActionModel(c)
         elif m.choices != c:
-            raise CblDataError(f"the policy's bindings for '{action_key}' are not this action's "
+            raise CblDataError(f"the policy's bindings for '{key}' are not this action's "
                                "(was it learned for another program?)")
-        return c.bindings()
 
     def rank(self, action_key: str, context: Context,
              only: Collection[str] | None = None) -> list[Binding]:
@@ -123,14 +175,28 @@ class ProceduralPolicy:
 
     def scores(self, action_key: str, context: Context,
                only: Collection[str] | None = None) -> list[tuple[Binding, float]]:
-        """``rank`` with each binding's estimated Pr(success)."""
-        m = self._model(action_key)
-        leaf = int(m.leaves(self.encoder.encode(context)[None, :])[0])
-        allowed = [i for i in range(len(m.choices)) if m.choices.allowed(i, only)]
-        p = laplace(m.counts[leaf, allowed, 0], m.counts[leaf, allowed, 1])
+        """``rank`` with each binding's estimated Pr(success) (a composite's: the product of
+        its objectives')."""
+        x = self.encoder.encode(context)[None, :]
+        comp = self._composite(action_key)
+        if comp is None:
+            m = self._model(action_key)
+            choices = m.choices
+            allowed = [i for i in range(len(choices)) if choices.allowed(i, only)]
+            c = m.counts[int(m.leaves(x)[0])]
+            p = laplace(c[allowed, 0], c[allowed, 1])
+        else:
+            choices = comp.choices
+            allowed = [i for i in range(len(choices)) if choices.allowed(i, only)]
+            p = np.ones(len(allowed))
+            for key, idx in comp.parts:
+                m = self.models[key]
+                c = m.counts[int(m.leaves(x)[0])]
+                ix = [idx[i] for i in allowed]
+                p *= laplace(c[ix, 0], c[ix, 1])
         tie = self.rng.permutation(len(allowed))
         order = sorted(range(len(allowed)), key=lambda k: (-p[k], tie[k]))
-        return [(m.choices.binding(allowed[k]), float(p[k])) for k in order]
+        return [(choices.binding(allowed[k]), float(p[k])) for k in order]
 
     def psi(self, action_key: str, context: Context,
             only: Collection[str] | None = None) -> Binding | None:
@@ -140,14 +206,17 @@ class ProceduralPolicy:
 
     def record(self, action_key: str, context: Context, binding: Mapping[str, str],
                success: bool) -> None:
-        """One outcome: whether ``binding`` made the declared transition in ``context``."""
-        m = self._model(action_key)
-        i = m.choices.index(binding)
+        """One outcome: whether ``binding`` made the declared transition in ``context`` (for a
+        composite, one outcome of each objective's part of it)."""
         x = self.encoder.encode(context)
-        m.x.append(x)
-        m.binding.append(i)
-        m.success.append(bool(success))
-        m.counts[int(m.leaves(x[None, :])[0]), i, 0 if success else 1] += 1.0
+        comp = self._composite(action_key)
+        if comp is None:
+            m = self._model(action_key)
+            m.add(x, m.choices.index(binding), success)
+            return
+        i = comp.choices.index(binding)
+        for key, idx in comp.parts:
+            self.models[key].add(x, idx[i], success)
 
     @property
     def pending(self) -> int:
@@ -203,6 +272,30 @@ class ProceduralPolicy:
             raise CblRuntimeError(f"no procedural choices registered for '{action_key}' "
                                   f"(call choices() first){hint}")
         return m
+
+    def _composite(self, action_key: str) -> Composite | None:
+        """The registered composite ``action_key``; for a policy loaded from JSON (which holds
+        its objectives only) a composite ``A <| B`` of learned objectives is put together from
+        them: their bindings' product, mounted effectors with their mounts (cbl query)."""
+        comp = self.composites.get(action_key) or self._assembled.get(action_key)
+        if comp is not None or action_key in self.models:
+            return comp
+        keys = action_key.split(" <| ")
+        if len(keys) < 2 or not all(k in self.models for k in keys):
+            return None
+        ms = [self.models[k].choices for k in keys]
+        slots = tuple(s for c in ms for s in c.slots)
+        rows, parts = [], []
+        for combo in itertools.product(*(range(len(c)) for c in ms)):
+            values = tuple(v for c, i in zip(ms, combo) for v in c.values[i])
+            effectors = [(s.key, v) for s, v in zip(slots, values) if s.key.endswith(".effector")]
+            if mounts_agree(tuple(effectors), self.robot):
+                rows.append((values, " <| ".join(c.labels[i] for c, i in zip(ms, combo))))
+                parts.append(combo)
+        choices = ActionChoices(slots, tuple(v for v, _ in rows), tuple(lb for _, lb in rows))
+        comp = Composite(choices, tuple((k, tuple(p[j] for p in parts)) for j, k in enumerate(keys)))
+        self._assembled[action_key] = comp  # not a registration: choices() registers its own
+        return comp
 
 
 def _label(m: ActionModel, leaf: int) -> ViewLeaf:

@@ -4,12 +4,15 @@
 
     {"kind": "procedural-tree", "features": [...], "columns": [...], "seed": N or null,
      "params": {...},
-     "actions": {KEY: {"slots": [{"key": "reach.effector", "candidates": [...]}, ...],
+     "actions": {OBJECTIVE: {"slots": [{"key": "reach.effector", "candidates": [...]}, ...],
                        "bindings": [["x_sat", "arm_left"], ...], "labels": [...],
                        "data": {"binding": [i, ...], "success": [true, ...], "x": [[...], ...]},
                        "tree": TREE or null, "fitted": N}}}
 
-``x`` rows hold ``null`` for an unknown (NaN) feature; ``TREE`` is :mod:`cbl.learn.tree_json`'s,
+``OBJECTIVE`` is a primitive abstract action as written (``reach(x, arm)``): psi is learned per
+objective (composites rank by their objectives', see :mod:`cbl.learn.procedural`); a policy
+saved before version 2 of the policy format held a model per composite action and is refused
+with a reason. ``x`` rows hold ``null`` for an unknown (NaN) feature; ``TREE`` is :mod:`cbl.learn.tree_json`'s,
 fitted on the successes among the first ``fitted`` outcomes (its classes are binding indices).
 The per-cell outcome counts are not stored: loading recounts them from the data and the tree.
 """
@@ -73,6 +76,11 @@ def validate_procedural(d: Any, where: str = "procedural") -> dict[str, Any]:
     seed = jc.key(d, "seed", where)
     seed = None if seed is None else jc.integer(seed, f"{where}.seed", 0)
     actions = jc.obj(jc.key(d, "actions", where), f"{where}.actions")
+    for k in actions:
+        if "<|" in k:
+            raise jc.fail(f"{where}.actions.{k}", "a model per composite action is from CBL's "
+                          "policy format 1; psi is learned per objective since format 2: "
+                          "learn the policy again")
     models = {k: _model_from_json(a, len(columns), f"{where}.actions.{k}")
               for k, a in actions.items()}
     return {"features": features, "columns": columns, "params": params, "seed": seed,

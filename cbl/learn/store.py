@@ -2,7 +2,7 @@
 
 ::
 
-    {"format": "cbl-policy", "version": 1,
+    {"format": "cbl-policy", "version": 2,
      "meta": {"program": NAME, "file_hash": "sha256:...", "seed": N, "episodes": N, ...},
      "qtable": QTABLE or null,          # cbl.learn.qlearning.QTable.to_json()
      "procedural": PROCEDURAL or null,  # cbl.learn.procedural.ProceduralPolicy.to_json()
@@ -29,7 +29,7 @@ from cbl.learn.procedural_json import validate_procedural
 from cbl.learn.qlearning import validate_qtable
 
 FORMAT = "cbl-policy"
-VERSION = 1
+VERSION = 2  # 2: psi per objective (cbl.learn.procedural_json)
 META_KEYS = {"program": str, "file_hash": str, "seed": int, "episodes": int}
 
 

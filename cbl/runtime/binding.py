@@ -43,7 +43,7 @@ def compatible_bindings(
     per = [primitive_pairs(p, robot, only) for p in action.primitives]
     out = []
     for combo in itertools.product(*per):
-        if _mounts_agree(combo, robot):
+        if mounts_agree(combo, robot):
             out.append(tuple(combo))
     return out
 
@@ -55,7 +55,7 @@ def _restrict(candidates: tuple[str, ...], only: Collection[str] | None) -> tupl
     return named if named else candidates
 
 
-def _mounts_agree(combo: tuple[tuple[str, str], ...], robot: Robot | None) -> bool:
+def mounts_agree(combo: tuple[tuple[str, str], ...], robot: Robot | None) -> bool:
     """An effector mounted on M, bound with an effector of a class containing M, needs M."""
     if robot is None:
         return True
