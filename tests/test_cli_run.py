@@ -71,5 +71,10 @@ def test_query_prints_the_binding_psi_chooses(tmp_path):
     assert set(lines) == {"touch.sensor", "touch.effector", "reach.sensor", "reach.effector"}
     side = lines["reach.effector"].removeprefix("arm_")
     assert lines["touch.effector"] == f"hand_{side}" and lines["touch.sensor"] == f"f_hand_{side}"
+    short = cbl("query", "p.json", "touch <| reach", "position=0.5,-0.3,0.8", "velocity=0,0.2,0",
+                "volume=0.0005", cwd=tmp_path)
+    assert short.returncode == 0 and short.stdout == q.stdout, short.stderr
+    bad = cbl("query", "p.json", "touch <| grasp", cwd=tmp_path)
+    assert bad.returncode == 2 and "no learned action 'grasp'" in bad.stderr
     bad = cbl("query", "p.json", "reach", "colour=red", cwd=tmp_path)
     assert bad.returncode == 2 and "unknown context feature 'colour'" in bad.stderr

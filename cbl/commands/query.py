@@ -46,17 +46,13 @@ def run(args: argparse.Namespace) -> int:
 
 def _action_key(name: str, keys: list[str]) -> str:
     """A learned objective (``reach`` or ``reach(x, arm)``), or a composite of learned
-    objectives written as the program writes it (ranked by the product of theirs)."""
+    objectives (``touch <| reach``; ranked by the product of theirs)."""
     if name in keys:
         return name
     parts = [p.strip() for p in name.split("<|")]
-    if len(parts) > 1:
-        missing = [p for p in parts if p not in keys]
-        if missing:
-            raise CblUsageError(f"no learned objective '{missing[0]}' in '{name}'"
-                                f"{did_you_mean(missing[0], keys)}")
-        return " <| ".join(parts)
-    single = [k for k in keys if k.startswith(f"{name}(") and "<|" not in k]
+    if len(parts) > 1:  # each part as a single name ('touch <| reach' works too)
+        return " <| ".join(_action_key(p, keys) for p in parts)
+    single = [k for k in keys if k.startswith(f"{name}(")]
     if len(single) == 1:
         return single[0]
     having = [k for k in keys if f"{name}(" in k]

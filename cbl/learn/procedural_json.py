@@ -12,8 +12,9 @@
 ``OBJECTIVE`` is a primitive abstract action as written (``reach(x, arm)``): psi is learned per
 objective (composites rank by their objectives', see :mod:`cbl.learn.procedural`); a policy
 saved before version 2 of the policy format held a model per composite action and is refused
-with a reason. ``x`` rows hold ``null`` for an unknown (NaN) feature; ``TREE`` is :mod:`cbl.learn.tree_json`'s,
-fitted on the successes among the first ``fitted`` outcomes (its classes are binding indices).
+with a reason. ``x`` rows hold ``null`` for an unknown (NaN) feature; ``TREE`` is
+:mod:`cbl.learn.tree_json`'s, fitted on the successes among the first ``fitted`` outcomes (its
+classes are binding indices).
 The per-cell outcome counts are not stored: loading recounts them from the data and the tree.
 """
 
