@@ -194,3 +194,21 @@ def test_a_trial_file_that_cannot_be_written_says_so(tmp_path):
     blocker.write_text("a file where the folder should be")
     with pytest.raises(CblDataError, match="cannot write the trial file"):
         save_trial(blocker / "trial-000.json", {"format": "cbl-trial"})
+
+
+def test_a_trial_file_of_policy_format_1_is_refused_naming_the_file(tmp_path):
+    """A run saved before psi was learned per objective does not resume silently with its
+    per-composite models: the trial file and the reason, one line."""
+    from cbl.learn.trial import TRIAL_FORMAT, TRIAL_VERSION, load_trial
+
+    policy = learned()
+    policy["version"] = 1
+    actions = policy["procedural"]["actions"]
+    actions["touch(f, hand) <| reach(x, arm)"] = actions[REACH.text]
+    f = tmp_path / "trial-000.json"
+    f.write_text(json.dumps({"format": TRIAL_FORMAT, "version": TRIAL_VERSION, "plan": {},
+                             "done": False, "records": [], "policy": policy}))
+    with pytest.raises(CblDataError) as e:
+        load_trial(f)
+    assert e.value.message.startswith(f"{f}: procedural.actions.touch(f, hand) <| reach(x, arm)")
+    assert "format 1" in e.value.message and "\n" not in e.value.message

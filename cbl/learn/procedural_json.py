@@ -81,7 +81,7 @@ def validate_procedural(d: Any, where: str = "procedural") -> dict[str, Any]:
         if "<|" in k:
             raise jc.fail(f"{where}.actions.{k}", "a model per composite action is from CBL's "
                           "policy format 1; psi is learned per objective since format 2: "
-                          "learn the policy again")
+                          "learn it again (a run: in a new --out folder)")
     models = {k: _model_from_json(a, len(columns), f"{where}.actions.{k}")
               for k, a in actions.items()}
     return {"features": features, "columns": columns, "params": params, "seed": seed,

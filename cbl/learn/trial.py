@@ -318,5 +318,8 @@ def load_trial(path: Path) -> dict[str, Any]:
     for i, r in enumerate(doc["records"]):
         if not isinstance(r, dict) or set(r) != fields:
             raise CblDataError(f"{path}: records[{i}] is not an episode record")
-    validate_policy(doc["policy"], f"{where}.policy")
+    try:
+        validate_policy(doc["policy"], "policy")
+    except CblDataError as e:
+        raise CblDataError(f"{path}: {e.message}") from None
     return doc
