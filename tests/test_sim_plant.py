@@ -212,3 +212,29 @@ def _grasp_front(plant) -> None:
         plant.step()
     f = plant.signal("f_hand_left")
     assert f is not None and np.all(np.abs(f - 2.0) < 0.3)
+
+
+def test_a_tick_is_its_substeps_of_plain_mj_step_and_reads_the_new_state(dexter):
+    """The plant splits its substeps (mj_step2 with the tick's commands, then mj_step1 for the
+    next): the physics is plain mj_step bit for bit, a held ball's holder included, and the
+    poses the controllers read after a step are those of the state it ended in."""
+    p = cbl.sim.load(dexter)
+    p.reset("small_left_moving_right", 3)
+    m, twin = p.model, mujoco.MjData(p.model)
+    what = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.zeros(mujoco.mj_stateSize(m, what))
+    mujoco.mj_getState(m, p.data, state, what)
+    mujoco.mj_setState(m, twin, state, what)
+    arm = p.motor_indices("arm_left")
+    for k in range(40):
+        holder = p.data.mocap_pos.copy()  # where the holder goes for this tick
+        p.apply(arm, np.full(arm.size, 0.004 if k < 20 else -0.004))
+        p.step()
+        twin.ctrl[:], twin.mocap_pos[:] = p.data.ctrl, holder
+        mujoco.mj_step(m, twin, p.substeps)
+        assert np.array_equal(twin.qpos, p.data.qpos) and np.array_equal(twin.qvel, p.data.qvel)
+    mujoco.mj_kinematics(m, twin)
+    assert np.array_equal(twin.site_xpos, p.data.site_xpos)
+    assert np.array_equal(twin.cam_xpos, p.data.cam_xpos)
+    x, _ = p.quantity("arm_left", "x")
+    assert np.array_equal(x, p.b.signs * p.data.site_xpos[p.b.effectors["arm_left"].sites[0]])
