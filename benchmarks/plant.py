@@ -6,17 +6,17 @@ physics, 100 Hz control). Printed per episode:
 
 - ticks and mj_steps: control ticks, and the physics steps they ran;
 - episode: wall ms of ``run_episode`` (reset, controllers, predicates, interpreter, plant);
-- bare: wall ms of the same physics steps as bare ``mj_step`` calls, replayed from the
-  episode's first state with the episode's recorded motor targets (and mocap holder positions)
-  written before each call (see :class:`Recording`), so the physics (contacts, solver iterations) is the very same; the replay must end in
+- bare: wall ms of the same ``mj_step`` calls alone, replayed from the episode's first state
+  with the episode's recorded motor targets (and mocap holder positions) written before each
+  call, so the physics (contacts, solver iterations) is the very same; the replay must end in
   the episode's final state, or the script says so;
 - the ratio episode / bare (target <= 1.5) and the real-time factor (simulated s per wall s);
 - a breakdown from one instrumented run per seed (exclusive timers around the plant's protocol calls,
-  the controllers and the predicates): physics (mj_step, mj_step1, mj_step2), plant step
-  (commit, health, object-model sampling), reset, sensing (x_sat triangulation, occlusion rays, forces,
+  the controllers and the predicates): physics (mj_step), plant step (commit, kinematics,
+  health, object-model sampling), reset, sensing (x_sat triangulation, occlusion rays, forces,
   Jacobians, context), control math (potentials, composition, predicates), and interpreter
   (everything else: the loop, states, binding, rewards, observers' hooks, timer overhead).
-- the physics' own time per tick inside the episodes (fastest of ``--repeats`` runs timing only
+- mj_step's own time per tick inside the episodes (fastest of ``--repeats`` runs timing only
   it), against the bare replay's (on a quiet machine the same physics runs slower after a
   Python tick than after another mj_step: caches);
 
@@ -55,16 +55,12 @@ STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # qpos, qvel, act, warm start, ctrl
 SENSING = ("signal", "signal_jacobian", "quantity", "context", "named_reference", "status",
            "percept")
 clock = time.perf_counter  # or time.process_time (--clock process)
-PHYSICS = ("mj_step", "mj_step1", "mj_step2")
 CATEGORIES = ("physics", "plant step", "reset", "sensing", "control math", "interpreter")
 
 
 class Recording:
-    """Patches MuJoCo's stepping for one episode: the state before the first step, then the
-    motor targets and mocap positions each step ran with, and its substeps. The plant ends each
-    tick with ``mj_step1`` (the next substep's first half, whose poses the controllers read) and
-    begins the next with ``mj_step2``: that pair is one ``mj_step`` (the same physics, bit for
-    bit), recorded when ``mj_step2`` runs with the tick's commands."""
+    """Patches ``mujoco.mj_step`` for one episode: the state before the first call, then the
+    motor targets and mocap positions each call stepped with, and the steps it ran."""
 
     def __init__(self) -> None:
         self.first: np.ndarray | None = None
@@ -73,29 +69,22 @@ class Recording:
         self.nstep: list[int] = []
 
     def __enter__(self) -> "Recording":
-        self._step, self._step2 = step, step2 = mujoco.mj_step, mujoco.mj_step2
+        self._step = step = mujoco.mj_step
 
-        def record(m, d, nstep):
+        def recorded(m, d, nstep=1):
             if self.first is None:
                 self.first = np.zeros(mujoco.mj_stateSize(m, STATE))
                 mujoco.mj_getState(m, d, self.first, STATE)
             self.ctrl.append(d.ctrl.copy())
             self.mocap.append(d.mocap_pos.copy())
             self.nstep.append(nstep)
-
-        def recorded(m, d, nstep=1):
-            record(m, d, nstep)
             step(m, d, nstep)
 
-        def recorded2(m, d):
-            record(m, d, 1)
-            step2(m, d)
-
-        mujoco.mj_step, mujoco.mj_step2 = recorded, recorded2
+        mujoco.mj_step = recorded
         return self
 
     def __exit__(self, *exc) -> None:
-        mujoco.mj_step, mujoco.mj_step2 = self._step, self._step2
+        mujoco.mj_step = self._step
 
 
 class Split:
@@ -153,8 +142,7 @@ def bare(plant, rec: Recording) -> float:
 def breakdown(checked, plant, scene: str, seed: int) -> tuple[dict[str, float], float]:
     """Exclusive seconds per category over one instrumented episode, and its wall s."""
     split = Split()
-    for name in PHYSICS:
-        split.wrap(mujoco, name, "physics")
+    split.wrap(mujoco, "mj_step", "physics")
     split.wrap(MujocoPlant, "step", "plant step")
     split.wrap(MujocoPlant, "reset", "reset")
     for name in SENSING:
@@ -172,24 +160,19 @@ def breakdown(checked, plant, scene: str, seed: int) -> tuple[dict[str, float], 
 
 
 def physics_inside(checked, plant, scene: str, seed: int) -> float:
-    """Wall s of the physics calls inside one episode (only they are timed)."""
-    total = [0.0]
+    """Wall s of the mj_step calls inside one episode (only they are timed)."""
+    step, total = mujoco.mj_step, [0.0]
 
-    def timed(fn):
-        def call(*a):
-            t = clock()
-            fn(*a)
-            total[0] += clock() - t
-        return call
+    def timed(m, d, nstep=1):
+        t = clock()
+        step(m, d, nstep)
+        total[0] += clock() - t
 
-    saved = {name: getattr(mujoco, name) for name in PHYSICS}
-    for name, fn in saved.items():
-        setattr(mujoco, name, timed(fn))
+    mujoco.mj_step = timed
     try:
         episode(checked, plant, scene, seed)
     finally:
-        for name, fn in saved.items():
-            setattr(mujoco, name, fn)
+        mujoco.mj_step = step
     return total[0]
 
 

@@ -150,27 +150,20 @@ class MujocoPlant:
     def step(self) -> None:
         m, d = self.model, self.data
         self.commands.commit(d)
-        mujoco.mj_step2(m, d)  # the tick's first substep, after the step1 that ended the last
-        if self.substeps > 1:
-            mujoco.mj_step(m, d, self.substeps - 1)
-        self._begin_substep()
+        pres = self.presentation
+        if pres is not None and pres.stop_time > 0.0:
+            ob = self.b.objects[pres.object]
+            if ob.holder >= 0:
+                t_end = d.time + self.control_dt
+                d.mocap_pos[ob.holder] = self.b.signs * position_at(pres, t_end)
+        mujoco.mj_step(m, d, self.substeps)
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_camlight(m, d)
         self._tick += 1
         self._checked = self._tick
         if self.health.check(d) is None and self.object_model.due(d.time):
             self._remember(self.percept())
-
-    def _begin_substep(self) -> None:
-        """The first half of the next tick's first physics substep (``mj_step1``): positions,
-        velocities and everything computed from them (poses, Jacobians' inputs, contacts) of
-        the state the controllers now read; ``step`` finishes it with the tick's commands.
-        A held, moving target's holder goes first to where it is at the end of that tick (it
-        leads the ball by its weld: the substeps pull the ball after it)."""
-        pres, d = self.presentation, self.data
-        if pres is not None and pres.stop_time > 0.0:
-            holder = self.b.objects[pres.object].holder
-            if holder >= 0:
-                d.mocap_pos[holder] = self.b.signs * position_at(pres, d.time + self.control_dt)
-        mujoco.mj_step1(self.model, d)
 
     def context(self) -> Mapping[str, np.ndarray | str | None]:
         """The object model's features, with this tick's percept in it (recorded once per
@@ -201,7 +194,6 @@ class MujocoPlant:
         self.object_model.reset()
         self._noise = np.random.default_rng([self.seed, seed])
         self._preroll()
-        self._begin_substep()
         self._tick += 1
         self._remember(self.percept())
 
