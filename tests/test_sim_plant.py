@@ -215,9 +215,10 @@ def _grasp_front(plant) -> None:
 
 
 def test_a_tick_is_its_substeps_of_plain_mj_step_and_reads_the_new_state(dexter):
-    """The plant splits its substeps (mj_step2 with the tick's commands, then mj_step1 for the
-    next): the physics is plain mj_step bit for bit, a held ball's holder included, and the
-    poses the controllers read after a step are those of the state it ended in."""
+    """A tick is ``substeps`` plain mj_steps bit for bit (a held ball's holder included, set
+    for the tick before its substeps); the poses read after it are those of the state it ended
+    in, and the contacts and their forces (what a recorder reads) come from one and the same
+    solve."""
     p = cbl.sim.load(dexter)
     p.reset("small_left_moving_right", 3)
     m, twin = p.model, mujoco.MjData(p.model)
@@ -227,14 +228,33 @@ def test_a_tick_is_its_substeps_of_plain_mj_step_and_reads_the_new_state(dexter)
     mujoco.mj_setState(m, twin, state, what)
     arm = p.motor_indices("arm_left")
     for k in range(40):
-        holder = p.data.mocap_pos.copy()  # where the holder goes for this tick
         p.apply(arm, np.full(arm.size, 0.004 if k < 20 else -0.004))
         p.step()
-        twin.ctrl[:], twin.mocap_pos[:] = p.data.ctrl, holder
+        twin.ctrl[:], twin.mocap_pos[:] = p.data.ctrl, p.data.mocap_pos
         mujoco.mj_step(m, twin, p.substeps)
         assert np.array_equal(twin.qpos, p.data.qpos) and np.array_equal(twin.qvel, p.data.qvel)
     mujoco.mj_kinematics(m, twin)
     assert np.array_equal(twin.site_xpos, p.data.site_xpos)
-    assert np.array_equal(twin.cam_xpos, p.data.cam_xpos)
     x, _ = p.quantity("arm_left", "x")
     assert np.array_equal(x, p.b.signs * p.data.site_xpos[p.b.effectors["arm_left"].sites[0]])
+    mujoco.mj_camlight(m, twin)
+    assert np.array_equal(twin.cam_xpos, p.data.cam_xpos)
+    # the contacts are the last substep's, with that substep's forces
+    _grasp_front(p)
+    d, f = p.data, np.zeros(6)
+    before = np.zeros(mujoco.mj_stateSize(m, what))
+    forces = []
+    for _ in range(3):
+        mujoco.mj_getState(m, d, before, what)
+        p.step()
+        mujoco.mj_setState(m, twin, before, what)
+        mujoco.mj_step(m, twin, p.substeps - 1)
+        mujoco.mj_forward(m, twin)  # the last substep's solve
+        assert d.ncon == twin.ncon > 0
+        assert np.array_equal(d.contact.pos, twin.contact.pos)
+        for i in range(d.ncon):
+            mujoco.mj_contactForce(m, d, i, f)
+            got = f.copy()
+            mujoco.mj_contactForce(m, twin, i, f)
+            forces.append(np.allclose(got, f, rtol=0, atol=1e-9))
+    assert all(forces)
