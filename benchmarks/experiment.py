@@ -4,7 +4,8 @@ By default a sample of trials per condition runs in this process with timers aro
 physics (``plant.step``), the control (controllers, predicates and the interpreter's loop) and
 learning (Q-learning, psi's ranking, recording and tree fits); the full run's wall time on this
 machine is extrapolated from it for ``--jobs`` parallel processes. ``--full`` runs the real
-thing through ``cbl learn`` and times it.
+thing through ``cbl learn`` and times it, then prints the shares from a timed sample of
+``--sample`` trials per condition (0: none).
 
     python benchmarks/experiment.py --plant mujoco --sample 2
     python benchmarks/experiment.py --plant kinematic --sample 4
@@ -100,6 +101,10 @@ def main() -> None:
             wall = time.perf_counter() - t
         print(f"full Fig. 5 run, {a.plant}: 3 x {a.trials} x {a.episodes} in {wall / 60:.1f} min "
               f"on {a.jobs} processes")
+        if a.sample > 0:  # the shares, from a timed sample in this process (cbl learn's own
+            s = sample(a.plant, a.sample, a.episodes)  # processes carry no timers)
+            print(f"  shares of the time ({a.sample} timed trial(s) per condition in one process): "
+                  f"physics {s['physics']:.0%}, control {s['control']:.0%}, learning {s['learning']:.0%}")
         return
     s = sample(a.plant, a.sample, a.episodes)
     per_trial = sum(s[c] for c in CONDITIONS)
