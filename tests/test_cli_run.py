@@ -76,5 +76,7 @@ def test_query_prints_the_binding_psi_chooses(tmp_path):
     assert short.returncode == 0 and short.stdout == q.stdout, short.stderr
     bad = cbl("query", "p.json", "touch <| grasp", cwd=tmp_path)
     assert bad.returncode == 2 and "no learned action 'grasp'" in bad.stderr
+    bad = cbl("query", "p.json", "each", cwd=tmp_path)  # a name inside 'reach(' is not 'reach'
+    assert bad.returncode == 2 and "no learned action 'each'" in bad.stderr
     bad = cbl("query", "p.json", "reach", "colour=red", cwd=tmp_path)
     assert bad.returncode == 2 and "unknown context feature 'colour'" in bad.stderr

@@ -55,12 +55,9 @@ def _action_key(name: str, keys: list[str]) -> str:
     single = [k for k in keys if k.startswith(f"{name}(")]
     if len(single) == 1:
         return single[0]
-    having = [k for k in keys if f"{name}(" in k]
-    if len(having) == 1:
-        return having[0]
-    if having:
-        raise CblUsageError(f"'{name}' occurs in several learned actions; name one: "
-                            + "; ".join(having))
+    if single:
+        raise CblUsageError(f"'{name}' names several learned actions; name one: "
+                            + "; ".join(single))
     raise CblUsageError(f"no learned action '{name}'{did_you_mean(name, keys)}"
                         + ("" if keys else " (the policy has none)"))
 
