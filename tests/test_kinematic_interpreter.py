@@ -254,3 +254,42 @@ def test_a_choice_made_before_the_object_is_seen_is_ranked_again_once_it_is(by_h
     assert any(seen for seen, _ in binder.ranked)
     assert binder.recorded and all(("x_sat", "arm_left") in b for b, _ in binder.recorded)
     assert ("f_hand_left", "hand_left") in last_binding(ep)
+
+
+FOLLOW = """robot dexter
+potential reach : x -> theta = quadratic()
+potential touch : f -> theta = quadratic(reference = 2.0)
+program follow {
+    actions {
+        touch(f_hand_left, hand_left) <| reach(x_sat, arm_left)
+        reach(x_sat, arm_right)
+        touch(f, hand)
+    }
+    state (reach, touch)
+    policy {
+        (X, X) => touch(f_hand_left, hand_left) <| reach(x_sat, arm_left)
+        (_, 0) => touch(f, hand)
+        (_, _) => reach(x_sat, arm_right)
+    }
+    goal (_, 1)
+    limit 8
+}
+"""
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_touch_item_follows_the_hand_that_finds_a_reference(programs_dir, seed):
+    """The touch last bound is the left hand's, which never touches the ball on the right.
+    When the right arm's reach brings its hand onto the ball, the state's touch item turns
+    ``0`` (the abstract touch has a reference, on another hand), and the touch that follows
+    binds the right hand, which has it, though the cycling order puts the left hand first."""
+    from cbl.lang.load import check_text
+
+    checked = check_text(FOLLOW, "<test>", base_dir=programs_dir)
+    ep, plant = run(checked, "follow", "small_right", seed=seed)
+    top = [t for t in ep.result.transitions if t.depth == 0]
+    reach = [t for t in top if t.action_text == "reach(x_sat, arm_right)"]
+    assert reach and reach[0].next_state[1] == "0", [(t.action_text, t.next_state) for t in top]
+    touches = [t for t in top if t.action_text == "touch(f, hand)"]
+    assert touches and touches[0].binding == (("f_hand_right", "hand_right"),)
+    assert ep.goal and len(top) == 3

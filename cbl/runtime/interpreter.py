@@ -26,7 +26,7 @@ from cbl.lang.checked import (
     ProgramAction,
     ProgramDef,
 )
-from cbl.runtime.binding import Binder, CyclingBinder, compatible_bindings
+from cbl.runtime.binding import Binder, CyclingBinder, compatible_bindings, primitive_pairs
 from cbl.runtime.observer import Observer, Observers, PrimitiveSample, TickView
 from cbl.runtime.params import RunParams
 from cbl.runtime.plant import Plant
@@ -138,6 +138,7 @@ class Interpreter:
         self._primitives: dict[str, Primitive] = {}
         self._composites: dict[tuple[str, Binding], Composite] = {}
         self._cycles: dict[str, _Cycle] = {}
+        self._candidates: dict[tuple[str, str, frozenset[str] | None], list[tuple[str, str]]] = {}
         self._had_reference: set[str] = set()  # controllers that have had a reference this episode
         self._driven: set[str] = set()  # controllers that ended a step they ran at 0 or 1
         self._earned: set[str] = set()  # controllers engaged at a rewarded or goal transition
@@ -294,6 +295,7 @@ class Interpreter:
                 prim.resample()
         idle = [(pred, self._sensor_of(k)) for k, pred in self._predicates.items()
                 if k not in keys and pred.symbol != UNKNOWN]
+        follow = self._followers(run, action)
         dt = plant.control_dt
         ticks = 0
         reason = "budget"
@@ -306,6 +308,8 @@ class Interpreter:
                 pred.running(prim.phi, prim.defined, dt)
             for pred, sensor in idle:
                 pred.idle(plant.signal(sensor) is not None)
+            for potential, candidates in follow:
+                self._follow(run, potential, candidates, idle)
             if self.observers.tickers:
                 self._tick_view(run, action, prims, preds, keys)
             if plant.status():
@@ -330,6 +334,55 @@ class Interpreter:
         self._driven.update(k for k, pred in zip(keys, preds) if pred.symbol in (MOVING, CONVERGED))
         self._remember(run, action, binding, preds)
         return reason
+
+    def _followers(self, run: _Run, action: ControllerAction) -> list[tuple[str, list[tuple[str, str]]]]:
+        """The state items of ``run`` that name a potential outside ``action`` and have been
+        bound: each with the (key, sensor) of every controller that potential's abstract
+        actions may bind here (the program's primitives of it, within ``only``)."""
+        running = {p.potential for p in action.primitives}
+        out = []
+        for item in run.program.state:
+            if item.kind != "potential" or item.name in running or item.name not in run.current:
+                continue
+            k = (run.program.name, item.name, self.only)
+            cands = self._candidates.get(k)
+            if cands is None:
+                cands = []
+                for a in run.program.actions:
+                    if not isinstance(a, ControllerAction):
+                        continue
+                    for p in a.primitives:
+                        if p.potential != item.name:
+                            continue
+                        for s, e in primitive_pairs(p, self.checked.robot, self.only):
+                            pair = (controller_key(p.potential, s, e), s)
+                            if pair not in cands:
+                                cands.append(pair)
+                self._candidates[k] = cands
+            if len(cands) > 1:
+                out.append((item.name, cands))
+        return out
+
+    def _follow(self, run: _Run, potential: str, candidates: list[tuple[str, str]],
+                idle: list[tuple[Predicate, str]]) -> None:
+        """The item of an abstract action whose bound controller has no reference turns ``0``
+        when a reference appears for another controller it may bind, and shows that one from
+        then on (LANGUAGE.md s.8: "whichever resources are bound"; a reference appears where
+        it had none). So a one-arm reach whose hand strikes the ball shows the touch item at
+        ``0``, although the touch last bound was the other hand's: the state says there is
+        something to touch, and the touch that follows binds the hand that has it."""
+        current = self._predicates.get(run.current[potential])
+        if current is None or current.symbol != UNDEFINED:
+            return
+        signal = self.plant.signal
+        for key, sensor in candidates:
+            if key != current.key and signal(sensor) is not None:
+                pred = self._predicate(key)
+                pred.appeared()
+                run.current[potential] = key
+                if all(p is not pred for p, _ in idle):
+                    idle.append((pred, sensor))
+                return
 
     def _primitive(self, p: PrimitiveDef, sensor: str, effector: str, key: str) -> Primitive:
         prim = self._primitives.get(key)
@@ -437,11 +490,24 @@ class Interpreter:
             fresh = ranking
         else:
             keeping = [b for b in fresh if self._keeps_engaged(run, action, b)]
-        cyc.current = (keeping or fresh)[0]
+        cyc.current = self._with_references(keeping or fresh)
         cyc.pending = False
         cyc.succeeded = False
         cyc.losses = 0
         return cyc.current
+
+    def _with_references(self, ranked: list[Binding]) -> Binding:
+        """The best-ranked binding among those whose feedback signals are defined now for the
+        most primitives. A controller without a reference cannot run (its predicate is ``-``
+        at once): with the right hand on the ball, ``touch`` binds the right hand, not a left
+        one that would end the step in (1, 0, -) having done nothing. Where the signals do not
+        tell the options apart (no hand touches yet; every arm sees the same target), psi's
+        ranking decides."""
+        if len(ranked) == 1:
+            return ranked[0]
+        signal = self.plant.signal
+        counts = [sum(signal(s) is not None for s, _ in b) for b in ranked]
+        return ranked[counts.index(max(counts))]
 
     def _keeps_engaged(self, run: _Run, action: ControllerAction, binding: Binding) -> bool:
         """Does ``binding`` bind every primitive whose potential the state shows engaged (its

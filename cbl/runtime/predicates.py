@@ -49,6 +49,13 @@ class Predicate:
         self.estimator.update(phi, dt)
         self.symbol = CONVERGED if self.estimator.converged else MOVING
 
+    def appeared(self) -> None:
+        """Its reference is there and the state item that shows it had none: ``0``, a new
+        estimate."""
+        self.estimator.reset()
+        self.symbol = MOVING
+        self._missing = 0
+
     def idle(self, defined: bool) -> None:
         if self.symbol == UNKNOWN:
             return
