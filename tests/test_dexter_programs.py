@@ -163,12 +163,12 @@ def test_two_hands_touch_the_large_ball_at_2_newtons_on_every_fingertip(fixed_ha
 
 @pytest.mark.parametrize("hand", ["left", "right"])
 def test_one_hand_cannot_hold_the_large_ball(fixed_hands, plant, hand):
-    """The ball leaves a single hand (off its stand, across the table to the rail): no goal."""
-    missed = 0
+    """The ball leaves a single hand (off its stand, off the table): no goal, and the plant
+    ends the episode saying so."""
     for seed in range(3):
         ep, _ = run(fixed_hands, plant, hand, "large_center", seed, sensors=(HANDS[hand][0],))
-        missed += (not ep.goal) and ball_moved(plant) > 0.2
-    assert missed >= 2, (hand, missed)
+        assert not ep.goal and ball_moved(plant) > 0.2, (hand, seed)
+        assert "large_ball fell out of play" in ep.message, (hand, seed, ep.message)
 
 
 @pytest.fixture(scope="module")

@@ -21,10 +21,11 @@ def dls(J: np.ndarray, e: np.ndarray, lam: float = 0.05) -> np.ndarray:
     return J.T @ np.linalg.solve(J @ J.T + lam * lam * np.eye(J.shape[0]), e)
 
 
-def reach_touch(plant, scene: str, seed: int, arm: str, ticks: int = 800) -> dict:
+def reach_touch(plant, scene: str, seed: int, arm: str, ticks: int = 800, may_fall: bool = False) -> dict:
     """Track with the head, reach x_sat with ``arm`` (DLS on its control points), close its
     hand under a force loop toward 2 N per fingertip once a fingertip touches. Returns the
-    longest time all fingertips held 2 +- 0.5 N and the end state."""
+    longest time all fingertips held 2 +- 0.5 N and the end state. The plant reports nothing
+    wrong, unless ``may_fall``: then the object falling out of play ends the loop."""
     plant.reset(scene, seed)
     hand = HAND[arm]
     ia, ih, head = plant.motor_indices(arm), plant.motor_indices(hand), plant.motor_indices("head")
@@ -47,13 +48,15 @@ def reach_touch(plant, scene: str, seed: int, arm: str, ticks: int = 800) -> dic
             A = plant.signal_jacobian("f_" + hand, hand)
             plant.apply(ih, 0.3 * np.linalg.pinv(A) @ (2.0 - f))
         plant.step()
+        if may_fall and plant.status() is not None and "fell out of play" in plant.status():
+            break
         assert plant.status() is None, plant.status()
         ok = f is not None and bool(np.all(np.abs(f - 2.0) < 0.5))
         run = run + 1 if ok else 0
         best = max(best, run)
     ob = plant.b.objects[plant.presentation.object]
     return {"held": best * plant.control_dt, "end": run * plant.control_dt,
-            "f": plant.signal("f_" + hand),
+            "f": plant.signal("f_" + hand), "status": plant.status(),
             "moved": float(np.linalg.norm(plant.b.signs * plant.data.xpos[ob.body]
                                           - plant.presentation.position))}
 
@@ -111,8 +114,10 @@ def test_the_wrong_hand_never_touches(plant, scene, arm):
 
 
 def test_one_hand_pushes_the_large_ball_off_two_hands_keep_it(plant):
-    one = reach_touch(plant, "large_center", 1, "arm_left", ticks=600)
+    """One hand pushes the ball off its stand and it rolls off the table: the plant ends the
+    episode (a ball pinned against a rail by one hand would read as touched)."""
+    one = reach_touch(plant, "large_center", 1, "arm_left", ticks=600, may_fall=True)
     two = reach_touch(plant, "large_center", 1, "arm_both", ticks=600)
-    assert one["moved"] > 0.3  # off its stand and across the table to its rail (0.4-0.6 m)
-    assert two["moved"] < 0.05
+    assert one["moved"] > 0.3 and "large_ball fell out of play" in one["status"], one
+    assert two["moved"] < 0.05 and two["status"] is None
     assert one["held"] < 0.3

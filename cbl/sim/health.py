@@ -24,6 +24,11 @@ class Health:
     def reset(self) -> None:
         self.reason = None
 
+    def fail(self, reason: str) -> None:
+        """A problem found outside MuJoCo's warnings (the object fell out of play)."""
+        if self.reason is None:
+            self.reason = reason
+
     def check(self, d: mujoco.MjData) -> str | None:
         """Record and return the first problem found now, keeping the first one of an episode."""
         if self.reason is not None:

@@ -4,7 +4,9 @@ Each object is a free ball with one sphere geom. ``holder``: a mocap body that c
 experimenter's stick, a soft weld in the model); ``stop_y``: where a moving holder stops;
 ``rest_on``: the box or cylinder it rests on (a mocap stand is set down under it);
 ``backstop``: a mocap box set down against its far side; ``park``: where it waits while
-another object is presented; ``radius``: the radii of the scenes it plays.
+another object is presented; ``radius``: the radii of the scenes it plays; ``lost_below``: a
+world height under which its centre is out of play (it fell off the table), which ends the
+episode.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ class ObjectBinding:
     mass: float
     backstop: int = -1  # mocap index of a stop set down touching the ball's far side, or -1
     backstop_gap: float = 0.0  # from the stop's origin to its face toward the ball (m)
+    lost_below: float | None = None  # world z under which its centre is out of play, or None
 
 
 
@@ -71,7 +74,8 @@ def bind_objects(b: "Binder") -> dict[str, ObjectBinding]:
             stop_y=t.number(o, "stop_y", f"{key}.stop_y") if "stop_y" in o else None,
             rest_z=rest_z, rest_mocap=rest_mocap,
             park=np.array(t.numbers(o, "park", f"{key}.park", 3)),
-            mass=float(m.body_mass[body]), backstop=stop, backstop_gap=gap)
+            mass=float(m.body_mass[body]), backstop=stop, backstop_gap=gap,
+            lost_below=t.number(o, "lost_below", f"{key}.lost_below") if "lost_below" in o else None)
     if not out:
         raise t.fail("mujoco.objects", "names no object")
     return out

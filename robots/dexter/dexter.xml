@@ -51,9 +51,6 @@
     <geom name="floor" class="world" type="plane" size="3 3 0.1" material="floor"/>
     <body name="table" childclass="table" pos="0.65 0 0">
       <geom name="table_top" type="box" size="0.35 0.7 0.02" pos="0 0 0.58" material="wood"/>
-      <geom name="rail_left" type="box" size="0.35 0.01 0.03" pos="0 0.69 0.63" material="wood"/>
-      <geom name="rail_right" type="box" size="0.35 0.01 0.03" pos="0 -0.69 0.63" material="wood"/>
-      <geom name="rail_far" type="box" size="0.01 0.68 0.03" pos="0.34 0 0.63" material="wood"/>
       <geom name="table_leg" type="box" size="0.05 0.05 0.27999999999999997" pos="0 0 0.27999999999999997" material="wood"/>
     </body>
 
