@@ -85,9 +85,9 @@ def test_cycle_through_gets_cheaper():
 def test_json_tree_predicts_as_the_fitted_tree(trained):
     d = json.loads(json.dumps(trained.to_json(), allow_nan=False))
     a = d["actions"][REACH.text]
-    ok = np.array(a["data"]["success"], dtype=bool)
-    X = np.array(a["data"]["x"], dtype=float)[ok]
-    y = np.array(a["data"]["binding"])[ok]  # the tree is fitted on the successes
+    X = np.array(a["data"]["x"], dtype=float)
+    b = np.array(a["data"]["binding"])  # every outcome: k worked, -(k + 1) failed
+    y = np.where(np.array(a["data"]["success"], dtype=bool), b, -b - 1)
     clf = DecisionTreeClassifier(criterion="entropy", random_state=d["seed"]).fit(X, y)
     P = np.random.default_rng(0).uniform([0.2, -0.6, 0.7, -0.3, -0.3, -0.1, 0.0],
                                          [0.7, 0.6, 0.9, 0.3, 0.3, 0.1, 0.02], size=(2000, 7))
@@ -163,9 +163,30 @@ def test_a_failure_moves_a_binding_behind_the_untried_ones():
         assert [s for _, s in ranked[:2]] == [0.5, 0.5]
     assert p.pending == 1  # the failure waits for the next fit
     p.fit()
-    assert p.models[REACH.text].tree is None  # no tree without a success to tell apart
+    assert p.pending == 0 and p.models[REACH.text].tree["classes"] == [-2]  # arm_right failed
+    assert p.scores(REACH.text, c)[-1] == (b, pytest.approx(1 / 3))
     p.record(REACH.text, c, {"reach.sensor": "x_sat", "reach.effector": "arm_both"}, True)
-    assert p.pending == 2 and p.rank(REACH.text, c)[0]["reach.effector"] == "arm_both"
+    assert p.pending == 1 and p.rank(REACH.text, c)[0]["reach.effector"] == "arm_both"
+
+
+def test_a_binding_that_fails_in_one_context_gets_a_cell_of_its_own():
+    """The right arm works on the small ball on the right and fails on the large ball again and
+    again, where nothing else has been tried yet: the failures alone part the large ball from
+    the small one, so the right arm drops behind the untried arms there and stays first on the
+    right. (A tree of the successes alone has one class here, one cell, and the right arm's
+    30 successes kept it first for the large ball too.)"""
+    p = policy(3, min_samples_leaf=4)
+    rng = np.random.default_rng(4)
+    right = {"reach.sensor": "x_sat", "reach.effector": "arm_right"}
+    for _ in range(30):
+        p.record(REACH.text, scene_context(DEXTER, "small_right", rng), right, True)
+    for _ in range(6):
+        p.record(REACH.text, scene_context(DEXTER, "large_center", rng), right, False)
+    p.fit()
+    large = [scene_context(DEXTER, "large_center", rng) for _ in range(20)]
+    small = [scene_context(DEXTER, "small_right", rng) for _ in range(20)]
+    assert all(p.rank(REACH.text, c)[0] != right for c in large)
+    assert all(p.rank(REACH.text, c)[0] == right for c in small)
 
 
 def test_fit_refits_only_with_new_outcomes(trained):
@@ -304,7 +325,7 @@ def forgeries():
         (lambda d: d["actions"][k]["data"]["success"].pop(), "success: must have"),
         (lambda d: d["actions"][k].update(fitted=10_000), "fitted"),
         (lambda d: d["actions"][k].update(tree=None), "a tree exists exactly when"),
-        (lambda d: d["actions"][k]["tree"]["classes"].__setitem__(-1, 99), "into its bindings"),
+        (lambda d: d["actions"][k]["tree"]["classes"].__setitem__(-1, 99), "into outcomes of its bindings"),
         (lambda d: d["actions"][k]["tree"]["columns"].pop(), "columns"),
         (lambda d: d["actions"][k]["bindings"][0].__setitem__(1, "head"), "cannot take"),
         (lambda d: d["actions"][k]["bindings"].append(["x_sat", "arm_left"]), "appears twice"),

@@ -6,13 +6,17 @@ its compatible bindings omega (:mod:`cbl.learn.bindings`) and the context column
 reach with", whichever composite the reach runs in. For each objective:
 
 - a decision tree (scikit-learn, ``criterion="entropy"`` as the paper's C4.5) is fitted to
-  the successes, context -> the binding that made the declared transition. Its cells are the
-  paper's Fig. 8 (``volume > 0.004: arm_both``). Failures teach through the counts below and
-  through cycle-through: a context where one hand fails has the other options tried in the
-  same episode, so the binding that works there is recorded, in the context of the choice;
+  every outcome, context -> what happened: class ``k`` where binding k made the declared
+  transition, ``-(k + 1)`` where it did not. Its cells are where the outcomes differ, the
+  paper's Fig. 8 (``volume > 0.004: arm_both``). A tree of the successes alone has no cell
+  where a binding fails unless another one has succeeded there often enough to make its own:
+  the right arm failing again and again on the large ball shared the cell of the small ball
+  on the right, where it succeeds, and stayed first there;
 - within the cell of context f, every recorded outcome of omega (successes and failures) is
   counted, and Pr(success | omega, f) is Laplace's (s + 1) / (s + f + 2), 1/2 untried
-  (:mod:`cbl.learn.success`).
+  (:mod:`cbl.learn.success`). Failures also teach through cycle-through: a context where one
+  hand fails has the other options tried in the same episode, so the binding that works there
+  is recorded, in the context of the choice.
 
 A composite (``touch(f, hand) <| reach(x, arm)``) is the paper's multi-objective case: "the
 set of procedural parameterizations that preserve the transitions of all objectives". Its
@@ -35,7 +39,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, field
-from typing import Any, Collection, Mapping
+from typing import Any, Collection, Mapping, Sequence
 
 import numpy as np
 
@@ -224,9 +228,9 @@ class ProceduralPolicy:
         return sum(m.pending for m in self.models.values())
 
     def fit(self) -> None:
-        """Refit the tree of every action with new outcomes (and at least one success)."""
+        """Refit the tree of every action with new outcomes."""
         for m in self.models.values():
-            if m.pending and any(m.success):
+            if m.pending:
                 m.set_tree(self._fit_tree(m), len(m.success))
 
     def _fit_tree(self, m: ActionModel) -> dict[str, Any]:
@@ -235,8 +239,7 @@ class ProceduralPolicy:
         if self.seed is None:  # drawn once, so every refit (also after loading) repeats
             self.seed = int(self.rng.integers(2**31 - 1))
         clf = DecisionTreeClassifier(criterion="entropy", random_state=self.seed, **self.params)
-        ok = np.array(m.success, dtype=bool)
-        clf.fit(np.array(m.x)[ok], np.array(m.binding)[ok])  # context -> the binding that worked
+        clf.fit(np.array(m.x), outcome_classes(m.binding, m.success))
         return export_tree(clf, self.encoder.columns)
 
     def describe(self, action_key: str) -> str:
@@ -296,6 +299,12 @@ class ProceduralPolicy:
         comp = Composite(choices, tuple((k, tuple(p[j] for p in parts)) for j, k in enumerate(keys)))
         self._assembled[action_key] = comp  # not a registration: choices() registers its own
         return comp
+
+
+def outcome_classes(binding: Sequence[int], success: Sequence[bool]) -> np.ndarray:
+    """The tree's classes: ``k`` for a success of binding k, ``-(k + 1)`` for a failure."""
+    b = np.asarray(binding, dtype=int)
+    return np.where(np.asarray(success, dtype=bool), b, -b - 1)
 
 
 def _label(m: ActionModel, leaf: int) -> ViewLeaf:

@@ -13,8 +13,9 @@
 objective (composites rank by their objectives', see :mod:`cbl.learn.procedural`); a policy
 saved before version 2 of the policy format held a model per composite action and is refused
 with a reason. ``x`` rows hold ``null`` for an unknown (NaN) feature; ``TREE`` is
-:mod:`cbl.learn.tree_json`'s, fitted on the successes among the first ``fitted`` outcomes (its
-classes are binding indices).
+:mod:`cbl.learn.tree_json`'s, fitted on the first ``fitted`` outcomes (its classes: ``k`` where
+binding k worked, ``-(k + 1)`` where it failed; a policy saved before session 8 has a tree of
+the successes alone, classes ``k`` only, and loads as it is).
 The per-cell outcome counts are not stored: loading recounts them from the data and the tree.
 """
 
@@ -125,9 +126,9 @@ def _model_from_json(a: Any, n_cols: int, where: str) -> ActionModel:
     if tree is not None:
         ct = compile_tree(tree, f"{where}.tree")
         if len(ct.columns) != n_cols or not all(
-                isinstance(v, int) and not isinstance(v, bool) and 0 <= v < n for v in ct.classes):
-            raise jc.fail(f"{where}.tree",
-                          f"must classify the policy's columns into its bindings 0..{n - 1}")
+                isinstance(v, int) and not isinstance(v, bool) and -n <= v < n for v in ct.classes):
+            raise jc.fail(f"{where}.tree", "must classify the policy's columns into outcomes of "
+                          f"its bindings (k: binding k worked, -(k + 1): it failed; k in 0..{n - 1})")
     return ActionModel(c, x, binding, success, tree, fitted)
 
 
