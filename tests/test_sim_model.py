@@ -141,3 +141,13 @@ def test_a_bad_preshape_is_one_resource_error(dexter, tmp_path, edit, message):
     toml.write_text(text.replace(edit, bad, 1))
     with pytest.raises(CblResourceError, match=message):
         bind(load_robot(d), load_model(d / "dexter.xml"))
+
+
+def test_a_bad_lost_below_is_one_resource_error(dexter, tmp_path):
+    d = _copy_robot(dexter, tmp_path)
+    toml = d / "robot.toml"
+    text = toml.read_text()
+    assert "lost_below = 0.55" in text
+    toml.write_text(text.replace("lost_below = 0.55", 'lost_below = "low"'))
+    with pytest.raises(CblResourceError, match=r"mujoco\.objects\.large_ball\.lost_below"):
+        bind(load_robot(d), load_model(d / "dexter.xml"))
