@@ -14,8 +14,8 @@ objective (composites rank by their objectives', see :mod:`cbl.learn.procedural`
 saved before version 2 of the policy format held a model per composite action and is refused
 with a reason. ``x`` rows hold ``null`` for an unknown (NaN) feature; ``TREE`` is
 :mod:`cbl.learn.tree_json`'s, fitted on the first ``fitted`` outcomes (its classes: ``k`` where
-binding k worked, ``-(k + 1)`` where it failed; a policy saved before session 8 has a tree of
-the successes alone, classes ``k`` only, and loads as it is).
+binding k worked, ``-(k + 1)`` where it failed; a policy saved when trees were fitted on the
+successes alone has classes ``k`` only, and loads as it is).
 The per-cell outcome counts are not stored: loading recounts them from the data and the tree.
 """
 

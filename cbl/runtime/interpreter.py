@@ -359,8 +359,8 @@ class Interpreter:
                             if pair not in cands:
                                 cands.append(pair)
                 self._candidates[k] = cands
-            if len(cands) > 1:
-                out.append((item.name, cands))
+            if len({s for _, s in cands}) > 1:  # all on one sensor (reach's x_sat): they share
+                out.append((item.name, cands))  # one reference, there is nothing to follow
         return out
 
     def _follow(self, run: _Run, potential: str, candidates: list[tuple[str, str]],

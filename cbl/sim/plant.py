@@ -162,9 +162,10 @@ class MujocoPlant:
         mujoco.mj_camlight(m, d)
         self._tick += 1
         self._checked = self._tick
-        if self._lost_adr >= 0 and pres is not None and d.qpos[self._lost_adr] < self._lost_z:
-            self.health.fail(f"the {pres.object} fell out of play (its centre "
-                             f"below z = {self._lost_z:g} m) at t={d.time:.3f} s")
+        lost = self._lost
+        if lost is not None and d.qpos[lost[1]] < lost[2]:
+            self.health.fail(f"the {lost[0]} fell out of play (its centre "
+                             f"below z = {lost[2]:g} m) at t={d.time:.3f} s")
         if self.health.check(d) is None and self.object_model.due(d.time):
             self._remember(self.percept())
 
@@ -189,8 +190,9 @@ class MujocoPlant:
             pres = draw(self.robot.scenes[scene], self.b.objects, np.random.default_rng(seed))
         self.presentation = pres
         ob = self.b.objects[pres.object] if pres is not None else None
-        self._lost_adr = ob.qadr + 2 if ob is not None and ob.lost_below is not None else -1
-        self._lost_z = ob.lost_below if ob is not None and ob.lost_below is not None else 0.0
+        self._lost = None
+        if ob is not None and ob.lost_below is not None:
+            self._lost = (ob.name, ob.qadr + 2, ob.lost_below)
         place(m, d, self.b.objects, pres, self.b.signs)
         mujoco.mj_forward(m, d)
         self.commands.reset(d)
@@ -329,7 +331,8 @@ class MujocoPlant:
         self._sensordata = d.sensordata
         self._percept_tick = -1
         self._checked = -1  # the tick whose step checked the health
-        self._lost_adr, self._lost_z = -1, 0.0  # the presented object's qpos z, out of play below
+        # the presented object's name, qpos z address and height under which it is out of play
+        self._lost: tuple[str, int, float] | None = None
         self._remembered = -1  # the tick whose percept the object model holds
         self._percept = Percept(None, None, None, math.nan)
 
