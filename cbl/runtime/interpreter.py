@@ -141,6 +141,7 @@ class Interpreter:
         self._candidates: dict[tuple[str, str, frozenset[str] | None], list[tuple[str, str]]] = {}
         self._had_reference: set[str] = set()  # controllers that have had a reference this episode
         self._driven: set[str] = set()  # controllers that ended a step they ran at 0 or 1
+        self._ran: tuple[str, ...] = ()  # the controllers that ran on the last tick
         self._earned: set[str] = set()  # controllers engaged at a rewarded or goal transition
         self._wins: list[tuple[ControllerAction, dict[str, object], Binding]] = []
         self._rewards: dict[str, RewardFunction] = {}
@@ -181,6 +182,7 @@ class Interpreter:
         self._cycles.clear()
         self._had_reference.clear()
         self._driven.clear()
+        self._ran = ()
         self._earned.clear()
         self._wins.clear()
         self._transitions = []
@@ -288,8 +290,9 @@ class Interpreter:
         prims = [self._primitive(p, s, e, k) for p, (s, e), k in zip(action.primitives, binding, keys)]
         preds = [self._predicate(k) for k in keys]
         comp = self._composite(action, binding, prims)
-        for pred in preds:
-            pred.activate()
+        for k, pred in zip(keys, preds):
+            if k not in self._ran:  # one that ran on the tick before keeps running: its estimate too
+                pred.activate()
         for p, prim in zip(action.primitives, prims):
             if self._sampled(p):
                 prim.resample()
@@ -332,6 +335,7 @@ class Interpreter:
             # the tick that ended the action is always shown, whatever the decimation
             self._tick_view(run, action, prims, preds, keys, every=True)
         self._driven.update(k for k, pred in zip(keys, preds) if pred.symbol in (MOVING, CONVERGED))
+        self._ran = tuple(keys)
         self._remember(run, action, binding, preds)
         return reason
 

@@ -230,7 +230,7 @@
     </body>
     <!-- the large ball: free on the table, in front of a backstop (a rail on its far side) -->
     <body name="stand" mocap="true" pos="-3 4 0.6325">
-      <geom name="stand" class="world" type="cylinder" size="0.03 0.0325" rgba="0.5 0.5 0.55 1"/>
+      <geom name="stand" class="world" type="cylinder" size="0.03 0.0325" rgba="0.5 0.5 0.55 1" priority="2" friction="0.1 0.005 0.0001"/>
     </body>
     <body name="backstop" mocap="true" pos="-3 3.3 0.8">
       <geom name="backstop" class="world" type="box" size="0.02 0.04 0.04" rgba="0.5 0.5 0.55 1" priority="2" friction="0.1 0.005 0.0001"/>
