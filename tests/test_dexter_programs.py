@@ -124,6 +124,30 @@ program under { actions { touch(f_hand_left, hand_left) <| reach(x_sat, arm_left
     assert alone > 0 and abs(alone - under) <= max(3, 0.1 * alone), (alone, under)
 
 
+def test_a_controller_picked_again_runs_on_as_if_never_interrupted(plant):
+    """The policy re-picks touch <| reach at each change of the reach's predicate: the touch
+    keeps running, and its convergence estimate with it, so the episode is the very one where
+    the state shows the touch alone and nothing interrupts it."""
+    from cbl.lang.load import check_text
+
+    act = "touch(f_hand_left, hand_left) <| reach(x_sat, arm_left)"
+    checked = check_text(f"""robot dexter
+potential reach : x -> theta = quadratic()
+potential touch : f -> theta = quadratic(reference = 2.0)
+program watched {{ actions {{ {act} }} state (reach, touch) policy {{ (_, _) => {act} }} goal (_, 1) limit 50 }}
+program alone {{ actions {{ {act} }} state (touch) policy {{ (_) => {act} }} goal (1) limit 50 }}
+""", "<test>", base_dir=PROGRAMS)
+    for seed in range(4):
+        ticks = {}
+        for program in ("watched", "alone"):
+            ep = Interpreter(checked, plant, params=run_params("mujoco", checked.robot)) \
+                .run_episode(program, scene="small_front", seed=seed)
+            assert ep.goal, (program, seed)
+            ticks[program] = (len(ep.top_transitions), sum(t.ticks for t in ep.top_transitions))
+        assert ticks["watched"][0] > ticks["alone"][0], seed  # the reach's changes were decisions
+        assert ticks["watched"][1] == ticks["alone"][1], (seed, ticks)
+
+
 HANDS = {"left": ("f_hand_left", "hand_left", "arm_left"), "right": ("f_hand_right", "hand_right", "arm_right"),
          "both": ("f_hand_both", "hand_both", "arm_both")}
 
