@@ -143,6 +143,33 @@ def test_contact_made_then_lost_is_one_failure_not_a_success(by_hand):
     assert composite and not any(ok for _, _, _, ok in composite), composite
 
 
+def test_a_contact_lost_once_is_left_to_the_count_of_losses(by_hand):
+    """A learned policy values a touch item at `-` below one at `0`, so it calls the step that
+    loses contact a failure. One lost contact is not enough to fail the hand that had it (a
+    fingertip bouncing off the ball): the next step binds the same hand again, and the hand
+    fails only at its third loss or at the episode's end."""
+    from cbl.runtime.interpreter import LOSSES_TO_FAIL
+    from cbl.runtime.policy import RulePolicy
+
+    class LostIsFailure(RulePolicy):
+        def judge(self, t, by_predicates):
+            if t.state[2] in "01" and t.next_state[2] == "-":
+                return False
+            return by_predicates
+
+    binder = Recording(by_hand.robot)
+    ep = Interpreter(by_hand, KinematicPlant(by_hand.robot), binder=binder,
+                     policies={"reach_touch_by_hand": LostIsFailure()}).run_episode(
+        "reach_touch_by_hand", scene="large_center", only=["arm_left", "hand_left", "arm_right", "hand_right"])
+    top = [t for t in ep.result.transitions if t.depth == 0]
+    lost = [i for i, t in enumerate(top) if t.state[2] in "01" and t.next_state[2] == "-"]
+    assert lost and lost[0] + 1 < len(top), [(t.state, t.next_state) for t in top]
+    assert top[lost[0] + 1].binding == top[lost[0]].binding  # the same hand again
+    failed = [b for text, _, b, ok in binder.outcomes if "<|" in text and not ok]
+    assert top[lost[0]].binding in failed  # and it did fail in the end
+    assert LOSSES_TO_FAIL > 1
+
+
 SHORT = """robot dexter
 potential reach : x -> theta = quadratic()
 potential touch : f -> theta = quadratic(reference = 2.0)

@@ -538,8 +538,9 @@ class Interpreter:
         learned one judges by its values whether the step went where it should, and has no
         opinion while its values cannot tell (the paper's concurrent learner, who "does not
         know if this is due to having a poor declarative or poor procedural policy"), which
-        leaves the binding in place. A binding also fails at its ``LOSSES_TO_FAIL``-th loss of
-        a reference it had (contact made, then lost: the hand pushed the object away); a
+        leaves the binding in place. A step that lost a reference the binding had is not put to
+        the policy: the binding fails at its ``LOSSES_TO_FAIL``-th loss of a reference it had
+        (contact made, then lost: the hand pushed the object away), not at a first bounce; a
         controller's failure fails every binding in progress that uses that controller.
 
         The outcome is recorded with the context seen when the action's first binding of the
@@ -569,7 +570,10 @@ class Interpreter:
             by_predicates = False
         else:
             by_predicates = None
-        ok = verdict(by_predicates) if verdict is not None else by_predicates
+        # a step that lost a reference the binding had (contact bounced off) is left to the
+        # count of losses: the values would call it a failure at the first bounce
+        ok = verdict(by_predicates) if verdict is not None and not (lost and by_predicates is None) \
+            else by_predicates
         if ok is True and not cyc.succeeded:
             cyc.succeeded, cyc.pending = True, False  # recorded when it is let go (_settle)
         elif ok is False:
