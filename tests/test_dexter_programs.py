@@ -140,8 +140,7 @@ program alone {{ actions {{ {act} }} state (touch) policy {{ (_) => {act} }} goa
     for seed in range(4):
         ticks = {}
         for program in ("watched", "alone"):
-            ep = Interpreter(checked, plant, params=run_params("mujoco", checked.robot)) \
-                .run_episode(program, scene="small_front", seed=seed)
+            ep, _ = run(checked, plant, program, "small_front", seed)
             assert ep.goal, (program, seed)
             ticks[program] = (len(ep.top_transitions), sum(t.ticks for t in ep.top_transitions))
         assert ticks["watched"][0] > ticks["alone"][0], seed  # the reach's changes were decisions

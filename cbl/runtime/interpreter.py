@@ -570,10 +570,12 @@ class Interpreter:
             by_predicates = False
         else:
             by_predicates = None
-        # a step that lost a reference the binding had (contact bounced off) is left to the
-        # count of losses: the values would call it a failure at the first bounce
-        ok = verdict(by_predicates) if verdict is not None and not (lost and by_predicates is None) \
-            else by_predicates
+        if verdict is None or (lost and by_predicates is None):
+            # a step that lost a reference the binding had (contact bounced off) is left to
+            # the count of losses: the values would call it a failure at the first bounce
+            ok = by_predicates
+        else:
+            ok = verdict(by_predicates)
         if ok is True and not cyc.succeeded:
             cyc.succeeded, cyc.pending = True, False  # recorded when it is let go (_settle)
         elif ok is False:
