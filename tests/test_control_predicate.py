@@ -133,3 +133,17 @@ def test_exactly_zero_phi_is_converged():
 def test_bad_options_are_refused(bad):
     with pytest.raises(CblRuntimeError, match="convergence estimator"):
         ConvergenceEstimator(**bad)
+
+
+def test_a_potentials_size_caps_the_scale_of_its_rate_test():
+    """A touch that struck hard (phi 80) and then crawls at phi ~7, 0.3 per second: still
+    against the strike's 1 % per second (0.8), moving against its own size (6: 0.06)."""
+    t = np.arange(400)
+    phis = 8.0 - 0.003 * t + 72.0 * np.exp(-t / 8.0)
+    assert first_converged(phis) is not None
+    est = ConvergenceEstimator()
+    est.scale = 6.0
+    for phi in phis:
+        est.update(float(phi), DT)
+        assert not est.converged
+    assert est.phi_ref == 6.0

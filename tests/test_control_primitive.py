@@ -81,3 +81,19 @@ def test_unknown_resources_are_named_with_suggestions():
         Primitive(REACH, "x_sa", "arm", plant)
     with pytest.raises(CblRuntimeError, match="unknown effector 'arms'.*arm"):
         Primitive(REACH, "x_sat", "arms", plant)
+
+
+def test_a_fixed_reference_gives_the_potential_its_size_and_others_none():
+    """scale = phi with the signal at zero, 1/2 |r|^2 over the signal's components, known
+    once the primitive has been defined; a reference with no fixed value has no size."""
+    plant = PlanarPlant(scene="front")
+    pose = Primitive(PotentialDef("pose", "theta", "theta", "quadratic", {"reference": 0.5}),
+                     "theta_arm", "arm", plant)
+    vec = Primitive(PotentialDef("pose", "theta", "theta", "quadratic",
+                                 {"reference": (0.3, -0.4)}), "theta_arm", "arm", plant)
+    reach = Primitive(REACH, "x_sat", "arm", plant)
+    assert pose.scale == vec.scale == reach.scale == math.inf  # not evaluated yet
+    assert pose.evaluate() and vec.evaluate() and reach.evaluate()
+    assert pose.scale == pytest.approx(0.5 * 2 * 0.25)  # two joints at 0.5
+    assert vec.scale == pytest.approx(0.5 * (0.09 + 0.16))
+    assert reach.scale == math.inf

@@ -6,6 +6,7 @@ parameter is ``reference`` (LANGUAGE.md s.3; see :mod:`cbl.control.reference`).
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
@@ -34,6 +35,7 @@ class Quadratic:
     def __init__(self, reference: Reference):
         self.reference = reference
         self._shape: tuple[int, ...] = ()
+        self.scale = math.inf  # phi with the signal at zero, for a fixed reference (known once evaluated)
 
     def evaluate(self, grad: np.ndarray) -> float | None:
         """phi now, with J written into ``grad`` (n,); ``None`` when the reference is undefined."""
@@ -44,6 +46,9 @@ class Quadratic:
         if A.shape != self._shape:
             _check_jacobian(e, A, grad)
             self._shape = A.shape
+            if isinstance(self.reference, FixedReference):
+                r = np.broadcast_to(self.reference.value, e.shape)
+                self.scale = 0.5 * float(r.dot(r)) or math.inf  # r = 0: no size to judge by
         e.dot(A, out=grad)  # the BLAS product of np.matmul, without its ufunc dispatch
         return 0.5 * float(e.dot(e))
 

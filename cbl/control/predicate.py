@@ -8,7 +8,10 @@ Scale-free votes. phi's units differ by potential (reach m^2 ~ 0.05, touch N^2 ~
 px^2 ~ 5000), so no absolute eps fits all. A tick votes "converged" when any of
 
 1. |dphi/dt| <= epsilon * phi_ref: phi_ref is the largest phi since the estimate began (the
-   phi at activation, unless the target moved away), epsilon a relative rate per second;
+   phi at activation, unless the target moved away), epsilon a relative rate per second.
+   ``scale`` caps phi_ref: the potential's own size where it has one (a fixed reference r:
+   phi with the signal at zero, 1/2 |r|^2), so a touch that struck the ball at 8 N is judged
+   at the size of its 2 N goal, not of the strike;
 2. phi <= floor * phi_ref, or phi <= floor_abs (phi = 0 exactly);
 3. phi stayed within its own noise: both the short smoothed rate and the rate over the longer
    ``noise_lag`` window are within ``noise`` standard deviations of what white noise on phi
@@ -85,6 +88,8 @@ class ConvergenceEstimator:
         self._converged = False
         self.phi_ref = 0.0
 
+    scale = math.inf  # the cap on phi_ref (an attribute a controller may set; none by default)
+
     @property
     def dphi(self) -> float:
         """The smoothed estimate of dphi/dt (phi units per second); 0 before two samples."""
@@ -104,8 +109,8 @@ class ConvergenceEstimator:
         n = self._n
         w[n % len(w)] = phi
         n = self._n = n + 1
-        if phi > self.phi_ref:  # max(phi_ref, phi), one call less (phi is finite here)
-            self.phi_ref = phi
+        if phi > self.phi_ref:  # min(max(phi_ref, phi), scale), no call (phi is finite here)
+            self.phi_ref = phi if phi < self.scale else self.scale
         if n > 1:
             raw = self._rate(self.lag)
             self._dphi = raw if n == 2 else self._dphi + self.smoothing * (raw - self._dphi)

@@ -42,6 +42,9 @@ class Primitive:
         self.grad = np.zeros(self.indices.size)
         self.phi = math.nan
         self.defined = False
+        # the potential's own size, phi with the signal at zero, where its reference is a fixed
+        # value (a touch to 2 N on three fingertips: 6 N^2); inf otherwise or until first defined
+        self.scale = math.inf
         self.sampled = potential.params.get("reference") == SAMPLED
         if self.sampled and memory is None:
             memory = SampleMemory(robot.name, effector)
@@ -62,6 +65,8 @@ class Primitive:
             self.defined = False
             self.phi = math.nan
             return False
+        if not self.defined:  # (the signal's size is known now)
+            self.scale = self._phi_fn.scale
         self.defined = True
         self.phi = phi
         return True

@@ -308,7 +308,7 @@ class Interpreter:
             self.ticks += 1
             ticks += 1
             for prim, pred in zip(prims, preds):
-                pred.running(prim.phi, prim.defined, dt)
+                pred.running(prim.phi, prim.defined, dt, prim.scale)
             for pred, sensor in idle:
                 pred.idle(plant.signal(sensor) is not None)
             for potential, candidates in follow:

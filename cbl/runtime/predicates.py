@@ -13,6 +13,7 @@ still touching it (the estimator keeps running on the last value meanwhile).
 
 from __future__ import annotations
 
+import math
 from typing import Any, Mapping
 
 from cbl.control.predicate import ConvergenceEstimator
@@ -36,7 +37,9 @@ class Predicate:
         if self.symbol != CONVERGED:
             self.estimator.reset()
 
-    def running(self, phi: float, defined: bool, dt: float) -> None:
+    def running(self, phi: float, defined: bool, dt: float, scale: float = math.inf) -> None:
+        """A tick of its controller: phi now, whether it was defined, and the potential's own
+        size (``Primitive.scale``), which caps the estimate's reference scale."""
         if not defined:
             self._missing += 1
             if self.symbol in (MOVING, CONVERGED) and self._missing < self.undefined_after:
@@ -46,7 +49,9 @@ class Predicate:
             self.symbol = UNDEFINED
             return
         self._missing = 0
-        self.estimator.update(phi, dt)
+        est = self.estimator
+        est.scale = scale
+        est.update(phi, dt)
         self.symbol = CONVERGED if self.estimator.converged else MOVING
 
     def appeared(self) -> None:
