@@ -38,7 +38,7 @@ class Tables:
         v = raw.get(name, default)
         if v is None:
             raise self.fail(key, "missing")
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v:  # nan: no number
             raise self.fail(key, "must be a number")
         if positive and v <= 0:
             raise self.fail(key, "must be positive")

@@ -237,6 +237,8 @@ def test_a_tick_is_its_substeps_of_plain_mj_step_and_reads_the_new_state(dexter)
     assert np.array_equal(twin.site_xpos, p.data.site_xpos)
     x, _ = p.quantity("arm_left", "x")
     assert np.array_equal(x, p.b.signs * p.data.site_xpos[p.b.effectors["arm_left"].sites[0]])
+    p.refresh()
+    p.percept()  # a camera frame: the cameras' poses of the state the tick ended in
     mujoco.mj_camlight(m, twin)
     assert np.array_equal(twin.cam_xpos, p.data.cam_xpos)
     # the contacts are the last substep's, with that substep's forces
@@ -258,3 +260,38 @@ def test_a_tick_is_its_substeps_of_plain_mj_step_and_reads_the_new_state(dexter)
             mujoco.mj_contactForce(m, twin, i, f)
             forces.append(np.allclose(got, f, rtol=0, atol=1e-9))
     assert all(forces)
+
+
+def test_a_commit_keeps_the_command_within_the_band_the_speed_and_the_limits(plant):
+    """The servo targets' rule, for any measured q, command and requested change: the change is
+    capped at the motors' speed, the command ends no further than band from q (or where it was,
+    if that is further), and within the joint limits (the two clips, written out)."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from cbl.sim.motors import Commands
+
+    m = plant.b.motors
+    n = len(m.joints)
+    d = mujoco.MjData(plant.model)
+    c = Commands(m, plant.control_dt, d)
+    unit = st.lists(st.floats(0.0, 1.0), min_size=n, max_size=n).map(np.array)
+
+    @settings(max_examples=200, deadline=None)
+    @given(unit, unit, st.lists(st.floats(-0.2, 0.2), min_size=n, max_size=n).map(np.array))
+    def check(q01, cmd01, dq):
+        span = m.upper - m.lower
+        q = m.lower - 0.1 * span + 1.2 * span * q01  # a pushed joint may pass its limit
+        cmd = m.lower + span * cmd01
+        d.qpos[m.qadr] = q
+        c.q[:] = cmd
+        c.pending[:] = dq
+        c.commit(d)
+        want = np.clip(cmd + np.clip(dq, -c.step, c.step),
+                       np.minimum(q - m.band, cmd), np.maximum(q + m.band, cmd))
+        want = np.clip(want, m.lower, m.upper)
+        assert np.array_equal(c.q, want)
+        assert not c.pending.any()
+        assert np.array_equal(d.ctrl[m.servo], c.q[m.servo_motor])
+
+    check()

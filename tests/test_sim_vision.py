@@ -40,7 +40,7 @@ def test_q_sat_is_the_left_cameras_camprojection(plant):
     mujoco.mj_forward(plant.model, plant.data)
     plant.step()  # a fresh tick: the percept is of this state
     mujoco.mj_forward(plant.model, plant.data)
-    plant._tick += 1  # the forward above moved nothing, but invalidate the tick's percept
+    plant.refresh()  # the forward above moved nothing, but read the senses anew
     q = plant.signal("q_sat")
     assert np.allclose(q, plant.data.sensor("small_ball_left").data, atol=1e-6)
 
@@ -123,4 +123,44 @@ def _present(plant, position, radius=0.035):
                                       (0.0, 0.0, 0.0), 0.0)
     place(plant.model, plant.data, plant.b.objects, plant.presentation, plant.b.signs)
     mujoco.mj_forward(plant.model, plant.data)
-    plant._tick += 1
+    plant.refresh()
+
+
+def test_the_cameras_see_at_their_frame_rate_and_the_object_model_at_the_frames_times(plant):
+    """30 frames per simulated second whatever the control rate: between frames x_sat is the
+    last frame's (the ball moves on), and the object model holds one percept per frame, taken
+    when the frame was."""
+    plant.reset("small_left_moving_right", 2)
+    frames, last, lag = 0, plant.signal("x_sat").copy(), []
+    for _ in range(100):  # one second at 100 Hz
+        plant.step()
+        x = plant.signal("x_sat")
+        if not np.array_equal(x, last):
+            frames += 1
+            last = x.copy()
+            lag.append(0.0)
+        else:  # a held frame: the ball has moved on since
+            lag.append(float(np.linalg.norm(x - _true_position(plant))))
+    assert frames == 30
+    assert max(lag) > 0.005  # the ball moves ~0.5 m/s: a held frame is centimetres behind
+    om = plant.object_model
+    n = min(om._n, len(om._t))
+    times = np.sort(om._t[:n])
+    gaps = np.diff(times[times >= 0.0])
+    assert np.all((gaps > 0.029) & (gaps < 0.041))  # one per frame, 30 or 40 ms apart
+
+
+@pytest.mark.parametrize("bad, why", [("0.0", "must be positive"), ("nan", "must be a number"),
+                                      ('"fast"', "must be a number")])
+def test_a_bad_frame_rate_is_one_clear_error(dexter, tmp_path, bad, why):
+    import shutil
+
+    from cbl.errors import CblError
+    from cbl.robot import load_robot
+
+    d = tmp_path / "dexter"
+    shutil.copytree(dexter.path, d)
+    toml = d / "robot.toml"
+    toml.write_text(toml.read_text().replace("frame_hz = 30.0", f"frame_hz = {bad}"))
+    with pytest.raises(CblError, match=f"mujoco.vision.frame_hz'?: {why}"):
+        cbl.sim.load(load_robot(d))

@@ -72,6 +72,7 @@ class Vision:
     cameras: tuple[Camera, Camera]  # the stereo pair, left first
     occlusion: bool
     pixel_noise: float
+    frame_hz: float  # the cameras' frame rate: a percept is of the latest frame
     sample_s: float
     velocity_window_s: float
     nominal_depth: float
@@ -331,6 +332,7 @@ class Binder:
             (cams[0], cams[1]),
             t.flag(v, "occlusion", "mujoco.vision.occlusion", True),
             t.number(v, "pixel_noise", "mujoco.vision.pixel_noise", 0.0),
+            t.number(v, "frame_hz", "mujoco.vision.frame_hz", 30.0, positive=True),
             t.number(v, "sample_s", "mujoco.vision.sample_s", 0.05, positive=True),
             t.number(v, "velocity_window_s", "mujoco.vision.velocity_window_s", 0.25, True),
             t.number(v, "nominal_depth", "mujoco.vision.nominal_depth", 0.8, positive=True),

@@ -51,6 +51,7 @@ class Commands:
     def reset(self, d: mujoco.MjData) -> None:
         """Command the configuration the data is in (after a reset)."""
         self._qpos.take(self.m.qadr, out=self.q)
+        _clip(self.q, self.m.lower, self.m.upper, out=self.q)  # commands keep to the limits
         self.pending.fill(0.0)
         self._where.clear()
         self.write(d)
@@ -71,17 +72,19 @@ class Commands:
 
     def commit(self, d: mujoco.MjData) -> None:
         """Integrate this tick's commands and write the servo targets."""
-        m, lo, hi, cmd = self.m, self._lo, self._hi, self.q
-        q, band = self.measured(d), m.band
-        np.subtract(q, band, out=lo)
-        np.minimum(lo, cmd, out=lo)
-        np.add(q, band, out=hi)
-        np.maximum(hi, cmd, out=hi)
-        _clip(self.pending, self._neg_step, self.step, out=self.pending)
-        cmd += self.pending
-        self.pending.fill(0.0)
+        m, lo, hi, cmd, pending = self.m, self._lo, self._hi, self.q, self.pending
+        q = self._qpos.take(m.qadr, out=self._meas)
+        # the command may end at most band from q, or where it was if that is further, and
+        # within the limits: as lower <= cmd <= upper, the two clips are one, to
+        # [clip(q - band, lower, cmd), clip(q + band, cmd, upper)]
+        np.subtract(q, m.band, out=lo)
+        _clip(lo, m.lower, cmd, out=lo)
+        np.add(q, m.band, out=hi)
+        _clip(hi, cmd, m.upper, out=hi)
+        _clip(pending, self._neg_step, self.step, out=pending)
+        cmd += pending
+        pending.fill(0.0)
         _clip(cmd, lo, hi, out=cmd)
-        _clip(cmd, m.lower, m.upper, out=cmd)
         self.write(d)
 
     def write(self, d: mujoco.MjData) -> None:

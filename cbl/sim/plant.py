@@ -2,12 +2,13 @@
 
 Physics runs at ``physics_hz``, control at ``control_hz``; each :meth:`step` commits the tick's
 motor commands to the position servos and runs the physics substeps. Signals come from the
-robot's own senses: stereo vision of the saturated target (``cbl.sim.vision``), fingertip
-touch sensors, joint encoders. Everything is in the description's robot frame. Names were
+robot's own senses: stereo vision of the saturated target (``cbl.sim.vision``) from camera
+frames at ``mujoco.vision.frame_hz`` (30 Hz: between frames a percept is the last frame's),
+fingertip touch sensors and joint encoders every tick. Everything is in the description's robot frame. Names were
 resolved once at load (``cbl.sim.binding``); the tick does no named lookups. Each signal, image
-Jacobian, x quantity and percept is computed at most once per control tick (controllers,
-predicates and observers ask for the same ones): code that moves the data itself between ticks
-bumps ``_tick`` to have them read again.
+Jacobian and x quantity is computed at most once per control tick (controllers, predicates and
+observers ask for the same ones): code that moves the data itself between ticks calls
+:meth:`refresh` to have them read again, a camera frame included.
 """
 
 from __future__ import annotations
@@ -157,26 +158,32 @@ class MujocoPlant:
                 t_end = d.time + self.control_dt
                 d.mocap_pos[ob.holder] = self.b.signs * position_at(pres, t_end)
         mujoco.mj_step(m, d, self.substeps)
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        mujoco.mj_camlight(m, d)
+        mujoco.mj_kinematics(m, d)  # the poses of the state the substeps ended in
+        mujoco.mj_comPos(m, d)  # (the Jacobians need it; camera poses are set per frame)
         self._tick += 1
         self._checked = self._tick
         lost = self._lost
-        if lost is not None and d.qpos[lost[1]] < lost[2]:
+        if lost is not None and self._qpos.item(lost[1]) < lost[2]:
             self.health.fail(f"the {lost[0]} fell out of play (its centre "
                              f"below z = {lost[2]:g} m) at t={d.time:.3f} s")
-        if self.health.check(d) is None and self.object_model.due(d.time):
-            self._remember(self.percept())
+        if self.health.check(d) is None and d.time >= self._next_frame - 1e-9:
+            p = self.percept()  # a frame is due: the object model sees it
+            if self.object_model.due(self._frame_time):
+                self._remember(p)
+
+    def refresh(self) -> None:
+        """The data was moved by hand (a test, a probe): every sense reads it anew, and the
+        cameras take a frame of it now."""
+        self._tick += 1
+        self._next_frame = -math.inf
 
     def context(self) -> Mapping[str, np.ndarray | str | None]:
-        """The object model's features, with this tick's percept in it (recorded once per
-        tick however often the context is read: a program with features in its state reads
-        it every tick, and the velocity fit must not see one instant many times)."""
-        if self._remembered != self._tick:
-            p = self.percept()
-            if p.x is not None:
-                self._remember(p)
+        """The object model's features, with the latest frame's percept in it (recorded once
+        however often the context is read: a program with features in its state reads it every
+        tick, and the velocity fit must not see one frame many times)."""
+        p = self.percept()
+        if self._remembered != self._frame and p.x is not None:
+            self._remember(p)
         return self.object_model.features()
 
     def reset(self, scene: str | None, seed: int) -> None:
@@ -202,7 +209,7 @@ class MujocoPlant:
         self.object_model.reset()
         self._noise = np.random.default_rng([self.seed, seed])
         self._preroll()
-        self._tick += 1
+        self.refresh()
         self._remember(self.percept())
 
     def status(self) -> str | None:
@@ -213,9 +220,20 @@ class MujocoPlant:
     # --- perception -------------------------------------------------------------------------
 
     def percept(self) -> Percept:
-        """This tick's percept of the presented target (computed once per tick)."""
+        """The percept of the presented target in the cameras' latest frame. A frame is taken
+        on the first control tick at or after it is due (every 1/frame_hz s of simulated time,
+        on the cameras' own clock): between frames the percept is the last frame's."""
         if self._percept_tick == self._tick:
             return self._percept
+        self._percept_tick = self._tick
+        t = self.data.time
+        if t < self._next_frame - 1e-9:
+            return self._percept
+        due = self._next_frame + self._frame_period
+        self._next_frame = due if due > t + 1e-9 else t + self._frame_period
+        self._frame += 1
+        self._frame_time = t
+        self._camlight()
         blobs: tuple[Blob | None, Blob | None] = (None, None)
         stereo = self.stereo
         poses = stereo.poses()
@@ -226,8 +244,13 @@ class MujocoPlant:
             else:
                 blobs = stereo.blobs(self.b.objects[pres.object], self._noise, poses)
         self._percept = stereo.percept(blobs, poses)
-        self._percept_tick = self._tick
         return self._percept
+
+    def _camlight(self) -> None:
+        """The cameras' poses for this tick (a frame, an image Jacobian), set once per tick."""
+        if self._camlight_tick != self._tick:
+            mujoco.mj_camlight(self.model, self.data)
+            self._camlight_tick = self._tick
 
     def _preroll(self) -> None:
         """The robot has watched the scene for a velocity window when the episode begins: the
@@ -243,7 +266,7 @@ class MujocoPlant:
         for k in range(int(round(self.b.vision.velocity_window_s / dt)), 0, -1):
             d.qpos[ob.qadr:ob.qadr + 3] = start - v * (k * dt)
             mujoco.mj_kinematics(m, d)
-            self._tick += 1
+            self.refresh()
             p = self.percept()
             if p.x is not None:
                 self.object_model.record(-k * dt, self.b.signs * p.x, p.radius)
@@ -256,9 +279,10 @@ class MujocoPlant:
             shape.drive(self.commands, indices)
 
     def _remember(self, p: Percept) -> None:
-        self._remembered = self._tick
+        """The object model records the latest frame's percept, at the time it was taken."""
+        self._remembered = self._frame
         x = None if p.x is None else self.b.signs * p.x
-        self.object_model.record(self.time, x, p.radius)
+        self.object_model.record(self._frame_time, x, p.radius)
 
     def _image_jacobian(self, sensor: str, effector: str) -> np.ndarray | None:
         if not self._moves_cameras[effector]:
@@ -269,6 +293,7 @@ class MujocoPlant:
         if blob is None:
             return None
         m, d = self.model, self.data
+        self._camlight()
         pos, mat = d.cam_xpos[c.id], d.cam_xmat[c.id].reshape(3, 3)
         target = p.x if p.x is not None else pos + self.b.vision.nominal_depth * np.array(
             cam.ray(c.f, c.width, c.height, d.cam_xmat[c.id], blob.u, blob.v))
@@ -328,12 +353,17 @@ class MujocoPlant:
         self._signals: dict[str, tuple[int, np.ndarray | None]] = {}  # sensor -> (tick, value)
         self._image_jac: dict[tuple[str, str], tuple[int, np.ndarray | None]] = {}
         d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
-        self._sensordata = d.sensordata
+        self._sensordata, self._qpos = d.sensordata, d.qpos
         self._percept_tick = -1
+        self._frame_period = 1.0 / self.b.vision.frame_hz
+        self._next_frame = -math.inf  # when the cameras' next frame is due (simulated s)
+        self._frame = 0  # frames taken
+        self._frame_time = 0.0  # when the latest was taken
+        self._camlight_tick = -1
         self._checked = -1  # the tick whose step checked the health
         # the presented object's name, qpos z address and height under which it is out of play
         self._lost: tuple[str, int, float] | None = None
-        self._remembered = -1  # the tick whose percept the object model holds
+        self._remembered = -1  # the frame whose percept the object model holds
         self._percept = Percept(None, None, None, math.nan)
 
     def _constant_jacobians(self) -> dict[tuple[str, str], np.ndarray]:
