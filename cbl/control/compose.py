@@ -91,6 +91,9 @@ class Composite:
         self._tmp = np.zeros(n)
         self._term = np.zeros(n)
         self.dtau = np.zeros(n)
+        # what compose() walks each tick, highest priority first (the options are fixed)
+        self._down = [(i, self.primitives[i], self._rows[i], self._alone[i]) for i in range(m - 1, -1, -1)]
+        self._pinv, self._cap2 = law == "pinv", self.max_step * self.max_step
 
     def _row(self, i: int, p: Primitive) -> tuple[np.ndarray, np.ndarray, slice | np.ndarray | None]:
         """(the primitive's gradient over the union, its grad buffer, where it goes)."""
@@ -111,30 +114,29 @@ class Composite:
     def compose(self) -> np.ndarray:
         """dtau from the primitives' current phi and grad (no plant access)."""
         dtau, term, hs, ws = self.dtau, self._term, self._hs, self._ws
-        pinv, gain, cap2 = self.law == "pinv", self.gain, self.max_step * self.max_step
+        pinv, gain, cap2, damping = self._pinv, self.gain, self._cap2, self.damping
         k = 0  # superiors so far: N = I - sum_{j<k} ws[j] hs[j] hs[j]^T
         norm2 = 0.0  # |dtau|^2
-        for i in range(len(self.primitives) - 1, -1, -1):
-            p = self.primitives[i]
+        for i, p, (g, grad, where), alone in self._down:
             if not p.defined:
                 continue
-            g, grad, where = self._rows[i]
             if where is not None:
                 g[where] = grad
             phi = p.phi
             gg = float(grad.dot(grad))
-            eps2 = (self.damping * phi) ** 2
+            eps2 = (damping * phi) ** 2
             coef = -gain * (phi / max(gg, eps2, _TINY) if pinv else phi)
             if k == 0:  # the highest defined primitive: its term straight into dtau
                 np.multiply(g, coef, out=dtau)
                 norm2 = float(dtau.dot(dtau))
-                self._finite(norm2)
+                if not math.isfinite(norm2):
+                    self._finite(norm2)
                 if norm2 > cap2:
                     np.multiply(dtau, math.sqrt(cap2 / norm2), out=dtau)
                     return dtau
                 v = g
             else:
-                v = g if self._alone[i] else self._project(g, k)
+                v = g if alone else self._project(g, k)
                 np.multiply(v, coef, out=term)
                 norm2 = self._add(dtau, term, norm2, cap2)
                 if norm2 < 0.0:

@@ -111,8 +111,9 @@ class ConvergenceEstimator:
         n = self._n = n + 1
         if phi > self.phi_ref:  # min(max(phi_ref, phi), scale), no call (phi is finite here)
             self.phi_ref = phi if phi < self.scale else self.scale
-        if n > 1:
-            raw = self._rate(self.lag)
+        if n > 1:  # _rate(lag), inline (this runs every tick of every running controller)
+            k = n - 1 if n - 1 < self.lag else self.lag
+            raw = (phi - w[(n - 1 - k) % len(w)]) / (k * dt)
             self._dphi = raw if n == 2 else self._dphi + self.smoothing * (raw - self._dphi)
         if n > 2:
             # second differences: white noise shows in them, a smooth trend hardly does

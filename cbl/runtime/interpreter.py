@@ -68,6 +68,7 @@ class _Run:
         self.sub: dict[str, str] = {}  # sub-program name -> its last predicate
         self.alias_keys: dict[str, str] = {}
         self.has_features = any(item.kind == "feature" for item in program.state)
+        self._items = [(i, item.kind, item.name) for i, item in enumerate(program.state)]
         for a in program.actions:
             if isinstance(a, ControllerAction):
                 for p in a.primitives:
@@ -78,17 +79,18 @@ class _Run:
     def state(self) -> State:
         preds = self.interp._predicates
         context = self.interp.plant.context() if self.has_features else None
+        seen, current = self.seen, self.current
         out = []
-        for i, item in enumerate(self.program.state):
-            if item.kind == "feature":  # a value name, X while not perceived
-                v = context.get(item.name)
+        for i, kind, name in self._items:  # (every tick of every action: no lookup to spare)
+            if kind == "feature":  # a value name, X while not perceived
+                v = context.get(name)
                 out.append(UNKNOWN if v is None else str(v))
-            elif item.kind == "program":
-                out.append(self.sub.get(item.name, UNKNOWN))
-            elif i not in self.seen:
+            elif kind == "program":
+                out.append(self.sub.get(name, UNKNOWN))
+            elif i not in seen:
                 out.append(UNKNOWN)
             else:
-                key = self.alias_keys.get(item.name) if item.kind == "alias" else self.current.get(item.name)
+                key = self.alias_keys.get(name) if kind == "alias" else current.get(name)
                 pred = preds.get(key) if key else None
                 out.append(pred.symbol if pred else UNKNOWN)
         return tuple(out)
@@ -300,20 +302,24 @@ class Interpreter:
                 if k not in keys and pred.symbol != UNKNOWN]
         follow = self._followers(run, action)
         dt = plant.control_dt
+        running = list(zip(prims, preds))
+        tickers = self.observers.tickers  # (the list itself: an observer added joins it)
+        min_ticks, action_ticks, episode_ticks = params.min_ticks, params.action_ticks, params.episode_ticks
+        settled = (CONVERGED, UNDEFINED)
         ticks = 0
         reason = "budget"
-        while True:
+        while True:  # the control tick: no allocation it can avoid, no lookup it can hoist
             comp.tick(plant)
             plant.step()
             self.ticks += 1
             ticks += 1
-            for prim, pred in zip(prims, preds):
+            for prim, pred in running:
                 pred.running(prim.phi, prim.defined, dt, prim.scale)
             for pred, sensor in idle:
                 pred.idle(plant.signal(sensor) is not None)
             for potential, candidates in follow:
                 self._follow(run, potential, candidates, idle)
-            if self.observers.tickers:
+            if tickers:
                 self._tick_view(run, action, prims, preds, keys)
             if plant.status():
                 reason = "plant"
@@ -324,12 +330,16 @@ class Interpreter:
             if run.state() != start:
                 reason = "state"
                 break
-            if ticks >= params.min_ticks and all(p.symbol in (CONVERGED, UNDEFINED) for p in preds):
-                reason = "settled"
+            if ticks >= min_ticks:
+                for pred in preds:
+                    if pred.symbol not in settled:
+                        break
+                else:
+                    reason = "settled"
+                    break
+            if ticks >= action_ticks:
                 break
-            if ticks >= params.action_ticks:
-                break
-            if params.episode_ticks and self.ticks >= params.episode_ticks:
+            if episode_ticks and self.ticks >= episode_ticks:
                 break
         if self.observers.tickers and not self.observers.wants_tick(self.ticks):
             # the tick that ended the action is always shown, whatever the decimation

@@ -46,7 +46,8 @@ class Commands:
             order = np.empty_like(motors.servo)
             order[motors.servo] = motors.servo_motor
             self._by_actuator = order
-        self._where: dict[int, tuple[np.ndarray, slice | np.ndarray]] = {}
+        # id(indices) -> (indices, where they are in pending, a view of them there or None)
+        self._where: dict[int, tuple[np.ndarray, slice | np.ndarray, np.ndarray | None]] = {}
 
     def reset(self, d: mujoco.MjData) -> None:
         """Command the configuration the data is in (after a reset)."""
@@ -67,8 +68,14 @@ class Commands:
     def add(self, indices: np.ndarray, dq: np.ndarray) -> None:
         got = self._where.get(id(indices))
         if got is None or got[0] is not indices:
-            got = self._where[id(indices)] = (indices, _as_slice(indices))
-        self.pending[got[1]] += dq
+            where = _as_slice(indices)  # consecutive motors: a view of pending, made once
+            got = self._where[id(indices)] = (indices, where, self.pending[where]
+                                              if isinstance(where, slice) else None)
+        view = got[2]
+        if view is not None:
+            np.add(view, dq, out=view)
+        else:
+            self.pending[got[1]] += dq
 
     def commit(self, d: mujoco.MjData) -> None:
         """Integrate this tick's commands and write the servo targets."""

@@ -87,8 +87,8 @@ class MujocoPlant:
     def _read(self, sensor: str) -> np.ndarray | None:
         src = self.b.sources.get(sensor) or self._source(sensor)
         if src == "touch":
-            out = self._touch_buf[sensor]
-            self._sensordata.take(self.b.touch[sensor].adr, out=out)
+            adr, out = self._touch_read[sensor]
+            self._sensordata.take(adr, out=out)
             return out if _any_at_least(out.tolist(), self.b.contact_n) else None
         if src == "joints":
             ix = self.b.effectors[self.b.joint_sensor[sensor]].motors
@@ -144,8 +144,9 @@ class MujocoPlant:
         return None
 
     def apply(self, indices: np.ndarray, dq: np.ndarray) -> None:
-        if self._preshapes:
+        if self._preshapes and indices is not self._preshaped:  # (the same motors again: no change)
             self._preshape(indices)
+            self._preshaped = indices
         self.commands.add(indices, dq)
 
     def step(self) -> None:
@@ -205,6 +206,7 @@ class MujocoPlant:
         self.commands.reset(d)
         for shape in self._preshapes:
             shape.reset(self.commands)
+        self._preshaped = None  # the motors pre-shapes last followed
         self.health.reset()
         self.object_model.reset()
         self._noise = np.random.default_rng([self.seed, seed])
@@ -324,7 +326,7 @@ class MujocoPlant:
         self._jacr = np.zeros((3, nv))
         self._view_buf = {s: np.zeros(3 if src == "stereo" else 2)  # one per sensor: memoized
                           for s, src in self.b.sources.items() if src in ("stereo", "image")}
-        self._touch_buf = {s: np.zeros(tb.adr.size) for s, tb in self.b.touch.items()}
+        self._touch_read = {s: (tb.adr, np.zeros(tb.adr.size)) for s, tb in self.b.touch.items()}
         self._joint_buf = {s: np.zeros(self.b.effectors[e].motors.size)
                            for s, e in self.b.joint_sensor.items()}
         self._theta_buf = {e: np.zeros(eb.motors.size) for e, eb in self.b.effectors.items()}
@@ -421,8 +423,10 @@ class Preshape:
 
 
 def _any_at_least(values: list[float], level: float) -> bool:
-    """max(values) >= level as numpy says it: False when any value is nan."""
-    return max(values) >= level and not any(v != v for v in values)
+    """max(values) >= level as numpy says it: False when any value is nan (a nan makes the
+    sum nan; the forces are never infinite of both signs)."""
+    s = sum(values)
+    return s == s and max(values) >= level
 
 
 def _substeps(physics_hz: float, control_hz: float) -> int:

@@ -60,6 +60,7 @@ class Stereo:
         self._xpos, self._geom_size = d.xpos, m.geom_size
         self._vec = np.zeros(3)  # a ray's direction
         self._hit = np.zeros(1, dtype=np.int32)
+        self._rows: dict[int, np.ndarray] = {}  # body -> its xpos row (a view, made once)
 
     def poses(self) -> tuple[Pose, Pose]:
         """The stereo pair's positions and rotations now, as floats."""
@@ -70,7 +71,9 @@ class Stereo:
     def blobs(self, obj: ObjectBinding, rng: np.random.Generator | None,
               poses: tuple[Pose, Pose]) -> tuple[Blob | None, Blob | None]:
         """Each camera's blob of ``obj`` by projecting its centre and silhouette."""
-        p = self._xpos[obj.body]
+        p = self._rows.get(obj.body)
+        if p is None:
+            p = self._rows[obj.body] = self._xpos[obj.body]
         pl = p.tolist()
         r = self._geom_size.item(obj.geom, 0)
         left, right = self.vision.cameras
