@@ -306,6 +306,9 @@ class Interpreter:
         tickers = self.observers.tickers  # (the list itself: an observer added joins it)
         min_ticks, action_ticks, episode_ticks = params.min_ticks, params.action_ticks, params.episode_ticks
         settled = (CONVERGED, UNDEFINED)
+        # the state changes only where a predicate's symbol does, an item turns (follow) or a
+        # feature is read; on the first tick it is the bound state's, which may differ from start
+        features = run.has_features
         ticks = 0
         reason = "budget"
         while True:  # the control tick: no allocation it can avoid, no lookup it can hoist
@@ -313,12 +316,16 @@ class Interpreter:
             plant.step()
             self.ticks += 1
             ticks += 1
+            changed = features or ticks == 1
             for prim, pred in running:
-                pred.running(prim.phi, prim.defined, dt, prim.scale)
+                if pred.running(prim.phi, prim.defined, dt, prim.scale):
+                    changed = True
             for pred, sensor in idle:
-                pred.idle(plant.signal(sensor) is not None)
+                if pred.idle(plant.signal(sensor) is not None):
+                    changed = True
             for potential, candidates in follow:
-                self._follow(run, potential, candidates, idle)
+                if self._follow(run, potential, candidates, idle):
+                    changed = True
             if tickers:
                 self._tick_view(run, action, prims, preds, keys)
             if plant.status():
@@ -327,7 +334,7 @@ class Interpreter:
             if self._stop:
                 reason = "stopped"
                 break
-            if run.state() != start:
+            if changed and run.state() != start:
                 reason = "state"
                 break
             if ticks >= min_ticks:
@@ -378,16 +385,17 @@ class Interpreter:
         return out
 
     def _follow(self, run: _Run, potential: str, candidates: list[tuple[str, str]],
-                idle: list[tuple[Predicate, str]]) -> None:
+                idle: list[tuple[Predicate, str]]) -> bool:
         """The item of an abstract action whose bound controller has no reference turns ``0``
         when a reference appears for another controller it may bind, and shows that one from
         then on (LANGUAGE.md s.8: "whichever resources are bound"; a reference appears where
         it had none). So a one-arm reach whose hand strikes the ball shows the touch item at
         ``0``, although the touch last bound was the other hand's: the state says there is
-        something to touch, and the touch that follows binds the hand that has it."""
+        something to touch, and the touch that follows binds the hand that has it. True when
+        the item turned."""
         current = self._predicates.get(run.current[potential])
         if current is None or current.symbol != UNDEFINED:
-            return
+            return False
         signal = self.plant.signal
         for key, sensor in candidates:
             if key != current.key and signal(sensor) is not None:
@@ -396,7 +404,8 @@ class Interpreter:
                 run.current[potential] = key
                 if all(p is not pred for p, _ in idle):
                     idle.append((pred, sensor))
-                return
+                return True
+        return False
 
     def _primitive(self, p: PrimitiveDef, sensor: str, effector: str, key: str) -> Primitive:
         prim = self._primitives.get(key)

@@ -37,22 +37,28 @@ class Predicate:
         if self.symbol != CONVERGED:
             self.estimator.reset()
 
-    def running(self, phi: float, defined: bool, dt: float, scale: float = math.inf) -> None:
+    def running(self, phi: float, defined: bool, dt: float, scale: float = math.inf) -> bool:
         """A tick of its controller: phi now, whether it was defined, and the potential's own
-        size (``Primitive.scale``), which caps the estimate's reference scale."""
+        size (``Primitive.scale``), which caps the estimate's reference scale. True when the
+        symbol changed."""
         if not defined:
             self._missing += 1
             if self.symbol in (MOVING, CONVERGED) and self._missing < self.undefined_after:
-                return
-            if self.symbol != UNDEFINED:
-                self.estimator.reset()
+                return False
+            if self.symbol == UNDEFINED:
+                return False
+            self.estimator.reset()
             self.symbol = UNDEFINED
-            return
+            return True
         self._missing = 0
         est = self.estimator
         est.scale = scale
         est.update(phi, dt)
-        self.symbol = CONVERGED if self.estimator.converged else MOVING
+        symbol = CONVERGED if est.converged else MOVING
+        if symbol == self.symbol:
+            return False
+        self.symbol = symbol
+        return True
 
     def appeared(self) -> None:
         """Its reference is there and the state item that shows it had none: ``0``, a new
@@ -61,16 +67,20 @@ class Predicate:
         self.symbol = MOVING
         self._missing = 0
 
-    def idle(self, defined: bool) -> None:
+    def idle(self, defined: bool) -> bool:
+        """A tick of another controller: whether this one's reference is there. True when the
+        symbol changed."""
         if self.symbol == UNKNOWN:
-            return
+            return False
         if not defined:
             self._missing += 1
-            if self.symbol != UNDEFINED and self._missing < self.undefined_after:
-                return
+            if self.symbol == UNDEFINED or self._missing < self.undefined_after:
+                return False
             self.symbol = UNDEFINED
-            return
+            return True
         self._missing = 0
         if self.symbol == UNDEFINED:
             self.estimator.reset()
             self.symbol = MOVING
+            return True
+        return False

@@ -78,10 +78,12 @@ class MujocoPlant:
 
     def signal(self, sensor: str) -> np.ndarray | None:
         memo = self._signals.get(sensor)  # controllers, predicates and observers ask again
-        if memo is not None and memo[0] == self._tick:
+        if memo is None:
+            memo = self._signals[sensor] = [-1, None]  # [tick, value], updated in place
+        elif memo[0] == self._tick:
             return memo[1]
-        value = self._read(sensor)
-        self._signals[sensor] = (self._tick, value)
+        value = memo[1] = self._read(sensor)
+        memo[0] = self._tick
         return value
 
     def _read(self, sensor: str) -> np.ndarray | None:
@@ -352,7 +354,7 @@ class MujocoPlant:
         self._preshapes = [Preshape(self.n_motor, eb.motors, *eb.preshape)
                            for eb in self.b.effectors.values() if eb.preshape is not None]
         self._tick = 0
-        self._signals: dict[str, tuple[int, np.ndarray | None]] = {}  # sensor -> (tick, value)
+        self._signals: dict[str, list] = {}  # sensor -> [tick, value]
         self._image_jac: dict[tuple[str, str], tuple[int, np.ndarray | None]] = {}
         d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
         self._sensordata, self._qpos = d.sensordata, d.qpos
