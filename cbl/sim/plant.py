@@ -99,7 +99,11 @@ class MujocoPlant:
         if src == "stereo":
             if p.x is None:
                 return None
-            return np.multiply(self.b.signs, p.x, out=self._view_buf[sensor])
+            out = self._view_buf[sensor]
+            if self._view_frame.get(sensor) != self._frame:  # a new frame: into the robot frame
+                np.multiply(self.b.signs, p.x, out=out)
+                self._view_frame[sensor] = self._frame
+            return out
         blob = (p.left, p.right)[self.b.image_camera[sensor]]
         if blob is None:
             return None
@@ -108,13 +112,16 @@ class MujocoPlant:
         return out
 
     def signal_jacobian(self, sensor: str, effector: str) -> np.ndarray | None:
+        fixed = self._fixed_jac.get(sensor)  # the constant ones, asked for every tick
+        if fixed is not None and effector in fixed:
+            return fixed[effector]
         src = self.b.sources.get(sensor) or self._source(sensor)
         if effector not in self.b.effectors:
             self._effector(effector)
-        if src in ("touch", "joints"):
-            return self._constant_jac.get((sensor, effector))
-        if src == "stereo":
-            return None  # no motor of the robot moves the target
+        if src in ("touch", "joints", "stereo"):  # stereo: no motor of the robot moves the target
+            J = None if src == "stereo" else self._constant_jac.get((sensor, effector))
+            self._fixed_jac.setdefault(sensor, {})[effector] = J
+            return J
         memo = self._image_jac.get((sensor, effector))
         if memo is None or memo[0] != self._tick:
             memo = self._image_jac[(sensor, effector)] = (
@@ -356,6 +363,8 @@ class MujocoPlant:
         self._tick = 0
         self._signals: dict[str, list] = {}  # sensor -> [tick, value]
         self._image_jac: dict[tuple[str, str], tuple[int, np.ndarray | None]] = {}
+        self._fixed_jac: dict[str, dict[str, np.ndarray | None]] = {}  # sensor -> effector -> J
+        self._view_frame: dict[str, int] = {}  # stereo sensor -> the frame its buffer holds
         d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
         self._sensordata, self._qpos = d.sensordata, d.qpos
         self._percept_tick = -1
