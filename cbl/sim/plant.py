@@ -93,8 +93,8 @@ class MujocoPlant:
             self._sensordata.take(adr, out=out)
             return out if _any_at_least(out.tolist(), self.b.contact_n) else None
         if src == "joints":
-            ix = self.b.effectors[self.b.joint_sensor[sensor]].motors
-            return self.commands.measured(self.data).take(ix, out=self._joint_buf[sensor])
+            adr, out = self._joint_read[sensor]
+            return self._qpos.take(adr, out=out)
         p = self.percept()
         if src == "stereo":
             if p.x is None:
@@ -131,8 +131,8 @@ class MujocoPlant:
     def quantity(self, effector: str, type_: str) -> tuple[np.ndarray, np.ndarray] | None:
         eb = self.b.effectors.get(effector) or self._effector(effector)
         if type_ == "theta":
-            q = self.commands.measured(self.data).take(eb.motors, out=self._theta_buf[effector])
-            return q, self._eye[effector]
+            adr, q = self._theta_read[effector]
+            return self._qpos.take(adr, out=q), self._eye[effector]
         if type_ != "x" or not eb.sites:
             return None
         x, J = self._x_quantity[effector]
@@ -336,9 +336,12 @@ class MujocoPlant:
         self._view_buf = {s: np.zeros(3 if src == "stereo" else 2)  # one per sensor: memoized
                           for s, src in self.b.sources.items() if src in ("stereo", "image")}
         self._touch_read = {s: (tb.adr, np.zeros(tb.adr.size)) for s, tb in self.b.touch.items()}
-        self._joint_buf = {s: np.zeros(self.b.effectors[e].motors.size)
-                           for s, e in self.b.joint_sensor.items()}
-        self._theta_buf = {e: np.zeros(eb.motors.size) for e, eb in self.b.effectors.items()}
+        qadr = self.b.motors.qadr  # the measured configuration: qpos at these, one take
+        self._joint_read = {s: (qadr[self.b.effectors[e].motors],
+                                np.zeros(self.b.effectors[e].motors.size))
+                            for s, e in self.b.joint_sensor.items()}
+        self._theta_read = {e: (qadr[eb.motors], np.zeros(eb.motors.size))
+                            for e, eb in self.b.effectors.items()}
         self._eye = {e: np.eye(eb.motors.size) for e, eb in self.b.effectors.items()}
         self._x_quantity = {e: (np.zeros(3 * len(eb.sites)), np.zeros((3 * len(eb.sites),
                                                                          eb.motors.size)))
