@@ -34,3 +34,34 @@ def test_learn_unknown_experiment_is_a_usage_error(tmp_path):
     out = subprocess.run([sys.executable, "-m", "cbl.cli", "learn", str(PROGRAM), "--experiment",
                           "nope", "--out", str(tmp_path)], capture_output=True, text=True)
     assert out.returncode == 2 and "unknown experiment 'nope'" in out.stderr
+
+
+def _learn(*args):
+    return subprocess.run([sys.executable, "-m", "cbl.cli", "learn", str(PROGRAM), "--experiment",
+                           "planar_staged", "--trials", "2", "--jobs", "2", "--plant", "planar",
+                           *map(str, args)], capture_output=True, text=True, timeout=600)
+
+
+def test_a_reference_run_lends_its_optimum_and_is_checked_before_any_trial(tmp_path):
+    """``--reference RUN/curves.csv``: the reference is drawn beside the curves, and each scene
+    is normalised by the better of the two runs' bests (a run that stops exploring may never see
+    a scene's best); a broken reference is a usage error before anything runs."""
+    ref, out = tmp_path / "ref", tmp_path / "out"
+    assert _learn("--out", ref).returncode == 0
+    s = json.loads((ref / "summary.json").read_text())
+    s["planar_staged"]["optimum_per_scene"] = {k: 10.0 for k in s["planar_staged"]["optimum_per_scene"]}
+    (ref / "summary.json").write_text(json.dumps(s))  # a reference that did far better
+    got = _learn("--out", out, "--reference", ref / "curves.csv")
+    assert got.returncode == 0, got.stderr
+    mine = json.loads((out / "summary.json").read_text())["planar_staged"]
+    assert mine["program"] == s["planar_staged"]["program"]
+    assert set(mine["optimum_per_scene"].values()) == {10.0}
+    assert mine["optimum_from"][-1] == str(ref / "curves.csv")
+    assert mine["final_mean"] < 0.2  # normalised by the lent optimum
+    s["planar_staged"]["optimum_per_scene"] = {"front": "high"}
+    (ref / "summary.json").write_text(json.dumps(s))
+    bad = _learn("--out", tmp_path / "bad", "--reference", ref / "curves.csv")
+    assert bad.returncode == 2 and "is not a summary.json" in bad.stderr
+    assert not (tmp_path / "bad").exists()  # refused before anything was made
+    missing = _learn("--out", tmp_path / "bad", "--reference", tmp_path / "nowhere.csv")
+    assert missing.returncode == 2 and "not a curves.csv" in missing.stderr

@@ -45,6 +45,10 @@ def run(args: argparse.Namespace) -> int:
             from cbl.errors import did_you_mean
 
             raise CblUsageError(f"unknown experiment '{n}'{did_you_mean(n, list(checked.experiments))}")
+    if args.reference:
+        from cbl.learn.report import check_reference
+
+        check_reference(args.reference)
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)

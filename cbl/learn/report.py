@@ -30,15 +30,23 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
     summary: dict[str, Any] = {}
     # conditions that learn the same program (staged, concurrent) share its optimum
     optima = shared_optima(docs, {n: checked.experiments[n].program for n in docs})
+    # and a reference run of that program lends its own: a run that stops exploring (Fig. 6)
+    # may never see a scene's best, and normalised by its own best it would look better
+    lent = _reference_optima(reference) if reference else {}
     for name, ds in docs.items():
         if not ds:
             continue
         prog = checked.programs[checked.experiments[name].program]
         eps = prog.learn.epsilon if prog.learn else 0.0
         optimum, measured_in = optima[name]
+        if prog.name in lent:
+            ref_best = lent[prog.name]
+            optimum = {s: max(optimum.get(s, 0.0), ref_best.get(s, 0.0)) for s in {*optimum, *ref_best}}
+            measured_in = [*measured_in, str(reference)]
         c = curve_of(name, ds, eps, optimum)
         curves.append(c)
         summary[name] = summary_of(c)
+        summary[name]["program"] = prog.name
         summary[name]["optimum_from"] = measured_in
         summary[name]["greedy"] = greedy_per_scene(ds, optimum)
         written += _policy_outputs(checked, name, ds[-1], out / name)
@@ -80,6 +88,37 @@ def tree_text(checked: CheckedProgram, policy: dict[str, Any]) -> str | None:
 
     proc = ProceduralPolicy.from_json(policy["procedural"], checked.robot, np.random.default_rng(0))
     return "\n\n".join(proc.describe(k) for k in proc.models)
+
+
+def check_reference(path: str) -> None:
+    """Read a ``--reference`` run before any trial runs: a bad one is a usage error now, not
+    after the learning."""
+    _reference_curve(path)
+    _reference_optima(path)
+
+
+def _reference_optima(path: str) -> dict[str, dict[str, float]]:
+    """Program -> scene -> the best reward per transition of the reference run, from the
+    ``summary.json`` beside its curves.csv (none there, or one from before summaries named
+    their program: nothing lent)."""
+    f = Path(path).parent / "summary.json"
+    if not f.is_file():
+        return {}
+    try:
+        doc = json.loads(f.read_text(encoding="utf-8"))
+        out: dict[str, dict[str, float]] = {}
+        for cond in doc.values():
+            prog = cond.get("program")
+            if prog is None:
+                continue
+            best = out.setdefault(str(prog), {})
+            for scene, v in cond["optimum_per_scene"].items():
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= 0:
+                    raise ValueError(f"optimum_per_scene.{scene} = {v!r}")
+                best[str(scene)] = max(best.get(str(scene), 0.0), float(v))
+    except (OSError, ValueError, TypeError, KeyError, AttributeError) as e:
+        raise CblUsageError(f"--reference {path}: {f} is not a summary.json of cbl learn ({e})") from None
+    return out
 
 
 def _reference_curve(path: str) -> Curve:
