@@ -4,8 +4,9 @@ Physics runs at ``physics_hz``, control at ``control_hz``; each :meth:`step` com
 motor commands to the position servos and runs the physics substeps. Signals come from the
 robot's own senses: stereo vision of the saturated target (``cbl.sim.vision``) from camera
 frames at ``mujoco.vision.frame_hz`` (30 Hz: between frames a percept is the last frame's),
-fingertip touch sensors and joint encoders every tick. Everything is in the description's robot frame. Names were
-resolved once at load (``cbl.sim.binding``); the tick does no named lookups. Each signal, image
+fingertip touch sensors and joint encoders every tick. Everything is in the description's
+robot frame. Names were resolved once at load (``cbl.sim.binding``); the tick does no named
+lookups. Each signal, image
 Jacobian and x quantity is computed at most once per control tick (controllers, predicates and
 observers ask for the same ones): code that moves the data itself between ticks calls
 :meth:`refresh` to have them read again, a camera frame included.
