@@ -23,6 +23,7 @@ import numpy as np
 from cbl.kinematic import KinematicPlant
 from cbl.kinematic.scripted import reach_step, reach_touch, touch_step
 from cbl.lang.load import load_program
+from cbl.plants import run_params
 from cbl.robot import robot_by_name
 from cbl.runtime.interpreter import Interpreter
 
@@ -61,8 +62,9 @@ def scripted_episodes_per_s(plant, episodes: int) -> tuple[float, int]:
     return episodes / (time.perf_counter() - t0), ok
 
 
-def interpreter_episodes(plant, checked, episodes: int) -> tuple[float, float, int]:
-    interp = Interpreter(checked, plant)
+def interpreter_episodes(plant, checked, episodes: int, kind: str) -> tuple[float, float, int]:
+    # the run parameters each plant's description gives (MuJoCo's gains are its own)
+    interp = Interpreter(checked, plant, params=run_params(kind, checked.robot))
     t0 = time.perf_counter()
     ticks = ok = 0
     for seed in range(episodes):
@@ -99,7 +101,7 @@ def main() -> None:
         tick = plant_tick_us(plant, args.ticks if name == "kinematic" else args.ticks // 5)
         eps, ok = scripted_episodes_per_s(plant, args.episodes if name == "kinematic" else 5)
         n = args.episodes if name == "kinematic" else 5
-        ieps, itick, iok = interpreter_episodes(plant, checked, n)
+        ieps, itick, iok = interpreter_episodes(plant, checked, n, name)
         results[name] = (tick, eps, ieps, itick)
         print(f"{name:9s}  plant tick {tick:8.1f} us   scripted reach-touch {eps:7.1f} episodes/s "
               f"({ok} touched)   interpreter {ieps:6.1f} episodes/s, {itick:6.1f} us/tick "
