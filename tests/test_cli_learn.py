@@ -53,6 +53,7 @@ def test_a_reference_run_lends_its_optimum_and_is_checked_before_any_trial(tmp_p
     (ref / "summary.json").write_text(json.dumps(s))  # a reference that did far better
     got = _learn("--out", out, "--reference", ref / "curves.csv")
     assert got.returncode == 0, got.stderr
+    assert (out / "figure.png").stat().st_size > 0
     mine = json.loads((out / "summary.json").read_text())["planar_staged"]
     assert mine["program"] == s["planar_staged"]["program"]
     assert set(mine["optimum_per_scene"].values()) == {10.0}
