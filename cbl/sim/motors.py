@@ -80,7 +80,7 @@ class Commands:
     def commit(self, d: mujoco.MjData) -> None:
         """Integrate this tick's commands and write the servo targets."""
         m, lo, hi, cmd, pending = self.m, self._lo, self._hi, self.q, self.pending
-        q = self._qpos.take(m.qadr, out=self._meas)
+        q = self.measured(d)
         # the command may end at most band from q, or where it was if that is further, and
         # within the limits: as lower <= cmd <= upper, the two clips are one, to
         # [clip(q - band, lower, cmd), clip(q + band, cmd, upper)]

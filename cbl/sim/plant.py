@@ -113,16 +113,11 @@ class MujocoPlant:
         return out
 
     def signal_jacobian(self, sensor: str, effector: str) -> np.ndarray | None:
-        fixed = self._fixed_jac.get(sensor)  # the constant ones, asked for every tick
+        fixed = self._constant_jac.get(sensor)  # touch, joints, stereo: asked for every tick
         if fixed is not None and effector in fixed:
             return fixed[effector]
-        src = self.b.sources.get(sensor) or self._source(sensor)
-        if effector not in self.b.effectors:
-            self._effector(effector)
-        if src in ("touch", "joints", "stereo"):  # stereo: no motor of the robot moves the target
-            J = None if src == "stereo" else self._constant_jac.get((sensor, effector))
-            self._fixed_jac.setdefault(sensor, {})[effector] = J
-            return J
+        self._source(sensor)  # (an unknown sensor or effector is named in the error)
+        self._effector(effector)
         memo = self._image_jac.get((sensor, effector))
         if memo is None or memo[0] != self._tick:
             memo = self._image_jac[(sensor, effector)] = (
@@ -177,9 +172,9 @@ class MujocoPlant:
         if lost is not None and self._qpos.item(lost[1]) < lost[2]:
             self.health.fail(f"the {lost[0]} fell out of play (its centre "
                              f"below z = {lost[2]:g} m) at t={d.time:.3f} s")
-        if self.health.check(d) is None and d.time >= self._next_frame - 1e-9:
-            p = self.percept()  # a frame is due: the object model sees it
-            if self.object_model.due(self._frame_time):
+        if self.health.check(d) is None:
+            p = self.percept()  # (a new frame when one is due: the object model sees it)
+            if self._remembered != self._frame and self.object_model.due(self._frame_time):
                 self._remember(p)
 
     def refresh(self) -> None:
@@ -367,7 +362,6 @@ class MujocoPlant:
         self._tick = 0
         self._signals: dict[str, list] = {}  # sensor -> [tick, value]
         self._image_jac: dict[tuple[str, str], tuple[int, np.ndarray | None]] = {}
-        self._fixed_jac: dict[str, dict[str, np.ndarray | None]] = {}  # sensor -> effector -> J
         self._view_frame: dict[str, int] = {}  # stereo sensor -> the frame its buffer holds
         d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
         self._sensordata, self._qpos = d.sensordata, d.qpos
@@ -383,9 +377,13 @@ class MujocoPlant:
         self._remembered = -1  # the frame whose percept the object model holds
         self._percept = Percept(None, None, None, math.nan)
 
-    def _constant_jacobians(self) -> dict[tuple[str, str], np.ndarray]:
-        """Touch stiffness and joint-sensor Jacobians: constant, built once per pair."""
-        out = {}
+    def _constant_jacobians(self) -> dict[str, dict[str, np.ndarray | None]]:
+        """sensor -> effector -> its Jacobian, for the sensors whose Jacobian is constant: touch
+        stiffness and joint sensors (None where the effector moves none of it), stereo (None:
+        no motor of the robot moves the target). Built once."""
+        out: dict[str, dict[str, np.ndarray | None]] = {
+            s: dict.fromkeys(self.b.effectors) for s, src in self.b.sources.items()
+            if src in ("touch", "joints", "stereo")}
         for e, eb in self.b.effectors.items():
             col = {int(k): i for i, k in enumerate(eb.motors)}
             for s, tb in self.b.touch.items():
@@ -394,7 +392,7 @@ class MujocoPlant:
                     if int(k) in col:
                         J[row, col[int(k)]] = g
                 if J.any():
-                    out[(s, e)] = J
+                    out[s][e] = J
             for s, owner in self.b.joint_sensor.items():
                 rows = self.b.effectors[owner].motors
                 J = np.zeros((rows.size, eb.motors.size))
@@ -402,7 +400,7 @@ class MujocoPlant:
                     if int(k) in col:
                         J[r, col[int(k)]] = 1.0
                 if J.any():
-                    out[(s, e)] = J
+                    out[s][e] = J
         return out
 
 
