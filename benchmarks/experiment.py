@@ -8,6 +8,7 @@ thing through ``cbl learn`` and times it, then prints the shares from a timed sa
 ``--sample`` trials per condition (0: none).
 
     python benchmarks/experiment.py --plant mujoco --sample 2
+    python benchmarks/experiment.py --plant mujoco --sample 2 --physics-hz 200
     python benchmarks/experiment.py --plant kinematic --sample 4
     python benchmarks/experiment.py --plant kinematic --full --jobs 2 --out DIR
 """
@@ -45,7 +46,7 @@ class Timer:
         setattr(obj, name, timed)
 
 
-def sample(plant_kind: str, trials: int, episodes: int) -> dict[str, float]:
+def sample(plant_kind: str, trials: int, episodes: int, **options: float) -> dict[str, float]:
     from cbl.lang.load import load_program
     from cbl.learn import binder as binder_mod
     from cbl.learn import declarative, procedural
@@ -64,7 +65,7 @@ def sample(plant_kind: str, trials: int, episodes: int) -> dict[str, float]:
     for cond in CONDITIONS:
         t0 = time.perf_counter()
         for trial in range(trials):
-            plant = make_plant(plant_kind, checked.robot)
+            plant = make_plant(plant_kind, checked.robot, **options)
             physics.wrap(plant, "step")
             plan = plan_of(checked.experiments[cond], seed=0, trial=trial, episodes=episodes)
             run_trial(checked, plan, plant, greedy_runs=False)
@@ -84,10 +85,13 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=200)
     ap.add_argument("--trials", type=int, default=100, help="trials of the full run")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--physics-hz", type=float, help="MuJoCo's physics rate (default: the plant's, 500)")
     ap.add_argument("--full", action="store_true", help="run the whole thing with cbl learn")
     ap.add_argument("--out", type=Path, help="with --full: keep cbl learn's outputs here (else a "
                     "temporary folder)")
     a = ap.parse_args()
+    options = {"physics_hz": a.physics_hz} if a.physics_hz else {}
+    label = a.plant + (f" at {a.physics_hz:g} Hz physics" if a.physics_hz else "")
     if a.full:
         with tempfile.TemporaryDirectory() as tmp:
             out = str(a.out) if a.out else tmp
@@ -95,21 +99,23 @@ def main() -> None:
             cmd = [sys.executable, "-m", "cbl.cli", "learn", str(FILE), "--out", out,
                    "--plant", a.plant, "--trials", str(a.trials), "--episodes", str(a.episodes),
                    "--jobs", str(a.jobs)]
+            if a.physics_hz:
+                cmd += ["--physics-hz", str(a.physics_hz)]
             for c in CONDITIONS:
                 cmd += ["--experiment", c]
             subprocess.run(cmd, check=True)
             wall = time.perf_counter() - t
-        print(f"full Fig. 5 run, {a.plant}: 3 x {a.trials} x {a.episodes} in {wall / 60:.1f} min "
+        print(f"full Fig. 5 run, {label}: 3 x {a.trials} x {a.episodes} in {wall / 60:.1f} min "
               f"on {a.jobs} processes")
         if a.sample > 0:  # the shares, from a timed sample in this process (cbl learn's own
-            s = sample(a.plant, a.sample, a.episodes)  # processes carry no timers)
+            s = sample(a.plant, a.sample, a.episodes, **options)  # processes carry no timers)
             print(f"  shares of the time ({a.sample} timed trial(s) per condition in one process): "
                   f"physics {s['physics']:.0%}, control {s['control']:.0%}, learning {s['learning']:.0%}")
         return
-    s = sample(a.plant, a.sample, a.episodes)
+    s = sample(a.plant, a.sample, a.episodes, **options)
     per_trial = sum(s[c] for c in CONDITIONS)
     full = per_trial * a.trials / a.jobs
-    print(f"plant {a.plant}, {a.sample} trial(s) x {a.episodes} episodes per condition, one process")
+    print(f"plant {label}, {a.sample} trial(s) x {a.episodes} episodes per condition, one process")
     for c in CONDITIONS:
         print(f"  {c:<11} {s[c]:8.1f} s per trial  ({s[c] / a.episodes * 1000:6.1f} ms per episode)")
     print(f"  shares of the time: physics {s['physics']:.0%}, control {s['control']:.0%}, "

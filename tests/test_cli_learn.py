@@ -23,6 +23,7 @@ def test_learn_writes_curves_summary_figures_and_policy(tmp_path):
     assert lines[0] == "condition,episode,mean,spread,trials" and len(lines) == 1 + 10
     s = json.loads((o / "summary.json").read_text())["planar_staged"]
     assert s["trials"] == 2 and s["episodes"] == 10 and s["after_switch"][0]["switch"] == 6
+    assert s["plant"] == {"kind": "planar"}  # what the trials ran on
     greedy = s["greedy"]["scenes"]  # each trial's greedy runs after learning
     assert greedy and all(v["runs"] == 2 for v in greedy.values()) and 0 <= s["greedy"]["mean"]
     assert json.loads((o / "policy.json").read_text())["qtable"]["entries"]
@@ -66,3 +67,16 @@ def test_a_reference_run_lends_its_optimum_and_is_checked_before_any_trial(tmp_p
     assert not (tmp_path / "bad").exists()  # refused before anything was made
     missing = _learn("--out", tmp_path / "bad", "--reference", tmp_path / "nowhere.csv")
     assert missing.returncode == 2 and "not a curves.csv" in missing.stderr
+
+
+def test_a_bad_physics_rate_is_one_line_before_any_trial(tmp_path):
+    out = _learn("--physics-hz", "200", "--out", tmp_path / "o")
+    assert out.returncode == 2 and "--physics-hz is MuJoCo's physics rate; --plant planar has none" \
+        in out.stderr and "Traceback" not in out.stderr, out.stderr
+    for hz, why in (("250", "must be a whole multiple of control_hz (100)"),
+                    ("nan", "must be positive and finite"), ("0", "must be positive and finite")):
+        out = subprocess.run([sys.executable, "-m", "cbl.cli", "learn", str(PROGRAM), "--plant", "mujoco",
+                              "--physics-hz", hz, "--out", str(tmp_path / "p")],
+                             capture_output=True, text=True, timeout=120)
+        assert out.returncode == 2 and f"--physics-hz {hz}" in out.stderr and why in out.stderr, out.stderr
+        assert "Traceback" not in out.stderr and not (tmp_path / "p").exists()

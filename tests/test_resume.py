@@ -52,3 +52,46 @@ def test_killed_run_resumes_with_the_same_results(tmp_path):
     p = cbl(*run_args(cut, episodes), "--resume", cwd=tmp_path)
     assert p.wait(timeout=300) == 0, p.stderr.read()
     assert records(cut) == expected
+
+
+def _planar_plan(plant):
+    from dataclasses import replace
+
+    from cbl.lang.load import load_program
+    from cbl.learn.trial import plan_of
+
+    checked = load_program(PROGRAM)
+    plan = plan_of(checked.experiments["planar_staged"], seed=1, trial=0, episodes=3)
+    return checked, replace(plan, plant=plant)
+
+
+def test_a_trial_resumes_only_on_the_plant_it_was_saved_on(tmp_path):
+    """A checkpoint names its plant and the plant's options (MuJoCo's physics rate): resuming
+    it on another is refused, in one line that names both; a checkpoint saved before plans
+    named their plant resumes as it did."""
+    import pytest
+
+    from cbl.errors import CblDataError
+    from cbl.learn.trial import load_trial, run_trial, save_trial
+    from cbl.plants import make_plant
+
+    saved_on = (("kind", "planar"),)
+    checked, plan = _planar_plan(saved_on)
+    plant = make_plant("planar", checked.robot)
+    ck = tmp_path / "trial.json"
+    whole = run_trial(checked, plan, plant, checkpoint=ck, greedy_runs=False)
+    assert len(whole["records"]) == 3 and load_trial(ck)["plan"]["plant"] == {"kind": "planar"}
+
+    _, other = _planar_plan((("kind", "planar"), ("physics_hz", 200.0)))
+    with pytest.raises(CblDataError, match=r"another plant \(planar, not planar physics_hz=200\)"):
+        run_trial(checked, other, plant, checkpoint=ck, resume=True, greedy_runs=False)
+
+    doc = load_trial(ck)  # cut back to one episode, saved without the plant (an older file)
+    doc["records"], doc["done"] = doc["records"][:1], False
+    del doc["plan"]["plant"]
+    save_trial(ck, doc)
+    _, plan2 = _planar_plan(saved_on)
+    resumed = run_trial(checked, plan2, make_plant("planar", checked.robot), checkpoint=ck,
+                        resume=True, greedy_runs=False)
+    assert resumed["records"] == whole["records"]  # the same trial, the plant now recorded
+    assert load_trial(ck)["plan"]["plant"] == {"kind": "planar"}

@@ -22,6 +22,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic", "planar"),
                    help="mujoco: full physics (default); kinematic: the light model of docs/kinematic.md")
+    p.add_argument("--physics-hz", type=float, metavar="HZ",
+                   help="MuJoCo physics rate (default 500; 200 runs the experiments ~1.5x faster, "
+                        "see robots/dexter/README.md for what it changes)")
     p.add_argument("--explore-off-after", type=int, metavar="N",
                    help="turn exploration off after N episodes (the robot protocol of Fig. 6)")
     p.add_argument("--reference", metavar="CSV", help="another run's curves.csv to draw beside these")
@@ -36,6 +39,18 @@ def run(args: argparse.Namespace) -> int:
         v = getattr(args, flag)
         if v is not None and v < 1:
             raise CblUsageError(f"--{flag} must be at least 1, not {v}")
+    plant_options: tuple[tuple[str, Any], ...] = ()
+    if args.physics_hz is not None:
+        if args.plant != "mujoco":
+            raise CblUsageError(f"--physics-hz is MuJoCo's physics rate; --plant {args.plant} has none")
+        from cbl.errors import CblPlantError
+        from cbl.sim.plant import substeps
+
+        try:
+            substeps(args.physics_hz, 100.0)  # a rate the control ticks divide
+        except CblPlantError as e:
+            raise CblUsageError(f"--physics-hz {args.physics_hz:g}: {e}") from None
+        plant_options = (("physics_hz", float(args.physics_hz)),)
     checked = load_program(args.file)
     names = args.experiment or list(checked.experiments)
     if not names:
@@ -64,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
         trials = args.trials or exp.trials
         jobs = jobs_for(args.file, name, range(trials), seed=args.seed, plant=args.plant, out=out,
                         resume=args.resume, episodes=args.episodes,
-                        explore_after=args.explore_off_after)
+                        explore_after=args.explore_off_after, plant_options=plant_options)
         with _progress(f"{name}", trials) as advance:
             def done(job, doc, err):
                 if err:

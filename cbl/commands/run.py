@@ -75,6 +75,9 @@ def run(args: argparse.Namespace) -> int:
         options["control_hz"] = args.control_hz
     plant = make_plant(args.plant, checked.robot, **options)
     params = run_params(args.plant, checked.robot)
+    from dataclasses import replace
+
+    plan = replace(plan, plant=(("kind", args.plant), *sorted(options.items())))
     observers = []
     recorder = _recorder(args, checked, plan.program, plant, name, learner)
     if recorder is not None:

@@ -48,6 +48,7 @@ def run_job(job: TrialJob) -> dict[str, Any]:
                    file_hash=source_hash(Path(job.file).read_bytes()), episodes=job.episodes)
     if job.explore_after is not None:
         plan = replace(plan, explore_after=job.explore_after)
+    plan = replace(plan, plant=(("kind", job.plant), *job.plant_options))
     assert checked.robot is not None
     plant = make_plant(job.plant, checked.robot, **dict(job.plant_options))
     params = job.params or run_params(job.plant, checked.robot)
@@ -80,7 +81,8 @@ def run_jobs(jobs: list[TrialJob], n_jobs: int,
 def jobs_for(file: str, experiment: str, trials: Iterable[int], *, seed: int, plant: str,
              out: Path, resume: bool, episodes: int | None = None,
              explore_after: int | None = None, condition: str | None = None,
-             params: RunParams | None = None) -> list[TrialJob]:
+             params: RunParams | None = None,
+             plant_options: tuple[tuple[str, Any], ...] = ()) -> list[TrialJob]:
     cond = condition or experiment
     return [TrialJob(file, experiment, t, seed, plant, str(trial_path(out, cond, t)), resume,
-                     episodes, explore_after, params) for t in trials]
+                     episodes, explore_after, params, plant_options) for t in trials]

@@ -47,6 +47,9 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
         curves.append(c)
         summary[name] = summary_of(c)
         summary[name]["program"] = prog.name
+        plants = {json.dumps(d["plan"].get("plant"), sort_keys=True) for d in ds}
+        if len(plants) == 1 and ds[0]["plan"].get("plant"):  # (older trial files name none)
+            summary[name]["plant"] = ds[0]["plan"]["plant"]
         summary[name]["optimum_from"] = measured_in
         summary[name]["greedy"] = greedy_per_scene(ds, optimum)
         written += _policy_outputs(checked, name, ds[-1], out / name)

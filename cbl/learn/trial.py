@@ -49,6 +49,9 @@ class Plan:
     condition: str = ""
     file_hash: str = ""
     explore_after: int | None = None  # episodes after which exploration turns off (Fig. 6)
+    # the plant the trial runs on, (("kind", "mujoco"), ("physics_hz", 200.0), ...): a resumed
+    # trial must go on with the same one (empty: not recorded, as before it was)
+    plant: tuple[tuple[str, Any], ...] = ()
 
     @property
     def episodes(self) -> int:
@@ -206,7 +209,13 @@ def run_trial(
     records: list[EpisodeRecord] = []
     if resume and checkpoint is not None and checkpoint.exists():
         doc = load_trial(checkpoint)
-        if doc["plan"] != plan_json(plan):
+        saved_plan, wanted = doc["plan"], plan_json(plan)
+        if "plant" in saved_plan and "plant" in wanted and saved_plan["plant"] != wanted["plant"]:
+            raise CblDataError(f"{checkpoint}: saved for another plant ({_plant_text(saved_plan['plant'])}, "
+                               f"not {_plant_text(wanted['plant'])}); remove it or drop --resume")
+        if "plant" not in saved_plan:  # saved before plans named their plant
+            wanted.pop("plant", None)
+        if saved_plan != wanted:
             raise CblDataError(f"{checkpoint}: saved for another plan (experiment, seed or "
                                "episodes differ); remove it or drop --resume")
         records = [EpisodeRecord(**r) for r in doc["records"]]
@@ -276,13 +285,24 @@ def greedy_runs_of(checked: CheckedProgram, plan: Plan, plant: Plant, learner: L
 
 
 def plan_json(plan: Plan) -> dict[str, Any]:
-    return {
+    out = {
         "program": plan.program, "seed": plan.seed, "trial": plan.trial,
         "condition": plan.condition, "file_hash": plan.file_hash,
         "explore_after": plan.explore_after,
         "stages": [{"episodes": s.episodes, "scenes": list(s.scenes), "only": list(s.only)}
                    for s in plan.stages],
     }
+    if plan.plant:
+        out["plant"] = dict(plan.plant)
+    return out
+
+
+def _plant_text(plant: Any) -> str:
+    if not isinstance(plant, dict):
+        return repr(plant)
+    return " ".join([str(plant.get("kind", "?"))]
+                    + [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                       for k, v in plant.items() if k != "kind"])
 
 
 def trial_doc(plan: Plan, learner: Learner, records: list[EpisodeRecord], *, done: bool,

@@ -43,7 +43,7 @@ class MujocoPlant:
         top = t.table(robot.plant, "mujoco", "mujoco")
         self.model = load_model(robot.path / t.string(top, "model", "mujoco.model"))
         self.b: Binding = bind(robot, self.model)
-        self.substeps = _substeps(physics_hz, control_hz)
+        self.substeps = substeps(physics_hz, control_hz)
         self.model.opt.timestep = 1.0 / physics_hz
         self.data = mujoco.MjData(self.model)
         self.n_motor = len(self.b.motors.joints)
@@ -442,9 +442,9 @@ def _any_at_least(values: list[float], level: float) -> bool:
     return s == s and max(values) >= level
 
 
-def _substeps(physics_hz: float, control_hz: float) -> int:
-    if physics_hz <= 0 or control_hz <= 0:
-        raise CblPlantError("physics_hz and control_hz must be positive")
+def substeps(physics_hz: float, control_hz: float) -> int:
+    if not (0 < physics_hz < math.inf and 0 < control_hz < math.inf):  # (nan fails too)
+        raise CblPlantError("physics_hz and control_hz must be positive and finite")
     n = physics_hz / control_hz
     if abs(n - round(n)) > 1e-9 or round(n) < 1:
         raise CblPlantError(f"physics_hz ({physics_hz:g}) must be a whole multiple of "
