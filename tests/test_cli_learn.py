@@ -80,3 +80,26 @@ def test_a_bad_physics_rate_is_one_line_before_any_trial(tmp_path):
                              capture_output=True, text=True, timeout=120)
         assert out.returncode == 2 and f"--physics-hz {hz}" in out.stderr and why in out.stderr, out.stderr
         assert "Traceback" not in out.stderr and not (tmp_path / "p").exists()
+
+
+def test_physics_hz_reaches_the_trials_mujoco(tmp_path):
+    """`--physics-hz 200` steps the workers' MuJoCo at 5 ms: the same trial and seed go another
+    way than at the default 500 Hz, and the trial file and summary name the rate."""
+    import pytest
+
+    pytest.importorskip("mujoco")
+    experiments = Path(__file__).resolve().parents[1] / "programs" / "experiments.cbl"
+    ticks = {}
+    for hz in ("200", None):
+        out = tmp_path / f"o{hz}"
+        args = [sys.executable, "-m", "cbl.cli", "learn", str(experiments), "--experiment", "staged",
+                "--trials", "1", "--episodes", "2", "--jobs", "1", "--out", str(out)]
+        run = subprocess.run(args + (["--physics-hz", hz] if hz else []), capture_output=True,
+                             text=True, timeout=600)
+        assert run.returncode == 0, run.stderr
+        doc = json.loads((out / "trials" / "staged" / "trial-000.json").read_text())
+        plant = {"kind": "mujoco", **({"physics_hz": float(hz)} if hz else {})}
+        assert doc["plan"]["plant"] == plant
+        assert json.loads((out / "summary.json").read_text())["staged"]["plant"] == plant
+        ticks[hz] = [r["ticks"] for r in doc["records"]]
+    assert ticks["200"] != ticks[None], ticks
