@@ -51,6 +51,7 @@ def run(args: argparse.Namespace) -> int:
         except CblPlantError as e:
             raise CblUsageError(f"--physics-hz {args.physics_hz:g}: {e}") from None
         plant_options = (("physics_hz", float(args.physics_hz)),)
+    plant_label = args.plant + "".join(f", {v:g} Hz physics" for _, v in plant_options)
     checked = load_program(args.file)
     names = args.experiment or list(checked.experiments)
     if not names:
@@ -80,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         jobs = jobs_for(args.file, name, range(trials), seed=args.seed, plant=args.plant, out=out,
                         resume=args.resume, episodes=args.episodes,
                         explore_after=args.explore_off_after, plant_options=plant_options)
-        with _progress(f"{name}", trials) as advance:
+        with _progress(f"{name} ({plant_label})", trials) as advance:
             def done(job, doc, err):
                 if err:
                     failures.append(f"{name} trial {job.trial}: {err}")
