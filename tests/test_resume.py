@@ -95,3 +95,17 @@ def test_a_trial_resumes_only_on_the_plant_it_was_saved_on(tmp_path):
                         resume=True, greedy_runs=False)
     assert resumed["records"] == whole["records"]  # the same trial, the plant now recorded
     assert load_trial(ck)["plan"]["plant"] == {"kind": "planar"}
+
+
+def test_a_caller_that_names_no_plant_resumes_a_trial_that_names_one(tmp_path):
+    from cbl.learn.trial import run_trial
+    from cbl.plants import make_plant
+
+    checked, named = _planar_plan((("kind", "planar"),))
+    ck = tmp_path / "trial.json"
+    whole = run_trial(checked, named, make_plant("planar", checked.robot), checkpoint=ck,
+                      greedy_runs=False)
+    _, unnamed = _planar_plan(())
+    again = run_trial(checked, unnamed, make_plant("planar", checked.robot), checkpoint=ck,
+                      resume=True, greedy_runs=False)
+    assert again["records"] == whole["records"]

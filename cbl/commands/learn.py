@@ -23,7 +23,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic", "planar"),
                    help="mujoco: full physics (default); kinematic: the light model of docs/kinematic.md")
     p.add_argument("--physics-hz", type=float, metavar="HZ",
-                   help="MuJoCo physics rate (default 500; 200 runs the experiments ~1.5x faster, "
+                   help="MuJoCo physics rate (default 500; 200 runs the experiments ~1.7x faster, "
                         "see robots/dexter/README.md for what it changes)")
     p.add_argument("--explore-off-after", type=int, metavar="N",
                    help="turn exploration off after N episodes (the robot protocol of Fig. 6)")

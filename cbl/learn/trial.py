@@ -213,8 +213,9 @@ def run_trial(
         if "plant" in saved_plan and "plant" in wanted and saved_plan["plant"] != wanted["plant"]:
             raise CblDataError(f"{checkpoint}: saved for another plant ({_plant_text(saved_plan['plant'])}, "
                                f"not {_plant_text(wanted['plant'])}); remove it or drop --resume")
-        if "plant" not in saved_plan:  # saved before plans named their plant
-            wanted.pop("plant", None)
+        if "plant" not in saved_plan or "plant" not in wanted:  # saved before plans named
+            saved_plan = {k: v for k, v in saved_plan.items() if k != "plant"}  # their plant,
+            wanted.pop("plant", None)  # or resumed by a caller that names none: not compared
         if saved_plan != wanted:
             raise CblDataError(f"{checkpoint}: saved for another plan (experiment, seed or "
                                "episodes differ); remove it or drop --resume")
