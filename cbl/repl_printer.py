@@ -52,6 +52,10 @@ class RunPrinter(Observer):
                 self.write(f"{self._indent(self.depth)}  t={view.time:7.2f}s  {p.key}: "
                            f"{last} -> {p.symbol}")
 
+    def on_restore(self, reason: str, count: int) -> None:
+        self.symbols.clear()  # every controller starts over from the home pose
+        self.write(f"plant: {reason}; the scene is put back ({count} this episode)")
+
     def on_program_end(self, result: ProgramResult, depth: int) -> None:
         if result.program not in self.quiet:
             self.write(f"{self._indent(depth)}{result.program}: {result.outcome}, predicate "

@@ -48,9 +48,11 @@ class Forces(Observer):
                 return
 
 
-def run(checked, plant, program, scene, seed, sensors=("f_hand_left", "f_hand_right", "f_hand_both")):
+def run(checked, plant, program, scene, seed, sensors=("f_hand_left", "f_hand_right", "f_hand_both"),
+        **params):
     forces = Forces(plant, sensors)
-    interp = Interpreter(checked, plant, observers=[forces], params=run_params("mujoco", checked.robot))
+    interp = Interpreter(checked, plant, observers=[forces],
+                         params=run_params("mujoco", checked.robot, **params))
     ep = interp.run_episode(program, scene=scene, seed=seed)
     return ep, forces
 
@@ -187,11 +189,30 @@ def test_two_hands_touch_the_large_ball_at_2_newtons_on_every_fingertip(fixed_ha
 @pytest.mark.parametrize("hand", ["left", "right"])
 def test_one_hand_cannot_hold_the_large_ball(fixed_hands, plant, hand):
     """The ball leaves a single hand (off its stand, off the table): no goal, and the plant
-    ends the episode saying so."""
+    ends the episode saying so (no experimenter puts it back here: restores = 0)."""
     for seed in range(3):
-        ep, _ = run(fixed_hands, plant, hand, "large_center", seed, sensors=(HANDS[hand][0],))
+        ep, _ = run(fixed_hands, plant, hand, "large_center", seed, sensors=(HANDS[hand][0],),
+                    restores=0)
         assert not ep.goal and ball_moved(plant) > 0.2, (hand, seed)
         assert "large_ball fell out of play" in ep.message, (hand, seed, ep.message)
+        assert ep.restores == ()
+
+
+def test_cycle_through_finds_both_hands_for_the_large_ball_when_it_is_put_back(by_hand, plant):
+    """The paper's cycle-through within one episode: reach_touch_by_hand's first binding (left)
+    pushes the large ball off the table, the experimenter puts it back (the description's
+    restores = 2), the right hand fails the same way, and both hands touch it."""
+    assert run_params("mujoco", by_hand.robot).restores == 2
+    for seed in range(3):
+        ep, _ = run(by_hand, plant, "reach_touch_by_hand", "large_center", seed)
+        hands = [dict(t.binding).get("f_hand_left", dict(t.binding).get("f_hand_right",
+                 dict(t.binding).get("f_hand_both"))) for t in ep.top_transitions]
+        tried = list(dict.fromkeys(h for h in hands if h))
+        assert ep.goal and tried == ["hand_left", "hand_right", "hand_both"], (seed, tried)
+        assert len(ep.restores) == 2 and all("large_ball fell out of play" in r for r in ep.restores)
+        assert ball_moved(plant) < 0.05 and ep.message == ""
+        times = [t.time for t in ep.top_transitions]
+        assert times == sorted(times) and times[-1] > 3.0  # one clock across the restores
 
 
 @pytest.fixture(scope="module")

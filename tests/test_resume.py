@@ -109,3 +109,32 @@ def test_a_caller_that_names_no_plant_resumes_a_trial_that_names_one(tmp_path):
     again = run_trial(checked, unnamed, make_plant("planar", checked.robot), checkpoint=ck,
                       resume=True, greedy_runs=False)
     assert again["records"] == whole["records"]
+
+
+def test_episode_records_count_restores_and_older_records_without_the_count_load(tmp_path):
+    """Each record says how often the scene was put back in its episode; a trial saved before
+    records had that count loads and resumes; a record with a key of its own is refused."""
+    import pytest
+
+    from cbl.errors import CblDataError
+    from cbl.learn.trial import load_trial, run_trial, save_trial
+    from cbl.plants import make_plant
+
+    checked, plan = _planar_plan((("kind", "planar"),))
+    ck = tmp_path / "trial.json"
+    whole = run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck,
+                      greedy_runs=False)
+    assert [r["restores"] for r in whole["records"]] == [0, 0, 0]  # the planar ball never falls
+    doc = load_trial(ck)
+    doc["records"], doc["done"] = doc["records"][:1], False
+    for r in doc["records"]:
+        del r["restores"]
+    save_trial(ck, doc)
+    assert "restores" not in load_trial(ck)["records"][0]
+    again = run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck,
+                      resume=True, greedy_runs=False)
+    assert again["records"] == whole["records"]
+    doc["records"][0]["fallen"] = 1
+    save_trial(ck, doc)
+    with pytest.raises(CblDataError, match=r"records\[0\] is not an episode record"):
+        load_trial(ck)

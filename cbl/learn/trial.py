@@ -98,6 +98,7 @@ class EpisodeRecord:
     ticks: int
     time: float
     message: str = ""
+    restores: int = 0  # times the scene was put back within the episode (RunParams.restores)
 
     @property
     def reward_per_transition(self) -> float:
@@ -255,7 +256,8 @@ def run_trial(
 def record_of(ep: EpisodeResult, stage: int) -> EpisodeRecord:
     top = ep.top_transitions
     return EpisodeRecord(ep.episode, stage, ep.scene or "", ep.seed, ep.goal, float(ep.reward),
-                         len(top), ep.result.ticks, float(top[-1].time) if top else 0.0, ep.message)
+                         len(top), ep.result.ticks, float(top[-1].time) if top else 0.0, ep.message,
+                         len(ep.restores))
 
 
 def greedy_runs_of(checked: CheckedProgram, plan: Plan, plant: Plant, learner: Learner, *,
@@ -336,8 +338,9 @@ def load_trial(path: Path) -> dict[str, Any]:
     for k in ("plan", "records", "policy", "done"):
         jc.key(doc, k, where)
     fields = set(EpisodeRecord.__dataclass_fields__)
+    required = fields - {"restores"}  # (trials saved before restores lack it)
     for i, r in enumerate(doc["records"]):
-        if not isinstance(r, dict) or set(r) != fields:
+        if not isinstance(r, dict) or not required <= set(r) <= fields:
             raise CblDataError(f"{path}: records[{i}] is not an episode record")
     try:
         validate_policy(doc["policy"], "policy")

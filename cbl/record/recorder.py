@@ -135,6 +135,10 @@ class Recorder(Observer):
                    f"{state_label(t.next_state)}{reward}  ({t.reason}, {t.ticks} ticks)")
         self._maybe_flush()
 
+    def on_restore(self, reason: str, count: int) -> None:
+        self._text(f"{P.LOG}/episode", f"the scene is put back ({count} this episode): {reason}",
+                   rr.TextLogLevel.WARN)
+
     def on_program_end(self, result: ProgramResult, depth: int) -> None:
         self._sync()
         self._text(P.path(P.LOG, result.program),

@@ -10,7 +10,7 @@ and binder protocols; none of them can change the loop.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Collection, Iterable, Mapping
 
 import numpy as np
@@ -152,6 +152,9 @@ class Interpreter:
         self._transitions: list[Transition] = []
         self.ticks = 0
         self._stop = False
+        self._episode: tuple[str | None, int] | None = None
+        self._restored: list[str] = []
+        self._time0 = 0.0
 
     # --- episodes --------------------------------------------------------------------------
 
@@ -164,16 +167,22 @@ class Interpreter:
         seed: int = 0,
         only: Collection[str] | None = None,
     ) -> EpisodeResult:
-        """Reset the plant into ``scene`` and run ``program`` once to its end."""
+        """Reset the plant into ``scene`` and run ``program`` once to its end (putting the
+        scene back up to ``params.restores`` times when the plant reports a mendable problem)."""
         self.plant.reset(scene, seed)
         self.begin_episode(only)
+        self._episode = (scene, seed)
         self.observers.on_episode_start(episode, scene, seed)
-        result = self.run_program(program)
+        try:
+            result = self.run_program(program)
+        finally:
+            self._episode = None
         self.end_episode()
         reward = sum(t.reward for t in result.transitions if t.depth == 0)
         context = dict(self.plant.context())
         message = self.plant.status() or ""
-        ep = EpisodeResult(episode, scene, seed, result, reward, _plain(context), message)
+        ep = EpisodeResult(episode, scene, seed, result, reward, _plain(context), message,
+                           tuple(self._restored))
         self.observers.on_episode_end(ep, ep.context)
         return ep
 
@@ -190,6 +199,14 @@ class Interpreter:
         self._transitions = []
         self.ticks = 0
         self._stop = False
+        self._episode = None  # (scene, seed) inside run_episode: what a restore puts back
+        self._restored = []  # the plant's reasons, one per restore
+        self._time0 = 0.0  # plant time before the last restore
+
+    @property
+    def time(self) -> float:
+        """Plant time since the episode began, across restores of the scene."""
+        return self._time0 + float(self.plant.time)
 
     def stop(self) -> None:
         """Ask the running action to end at the next tick (Ctrl-C in the REPL)."""
@@ -277,11 +294,17 @@ class Interpreter:
             self._earned.update(k for k in run.current.values()
                                 if k in self._predicates and self._predicates[k].symbol in (MOVING, CONVERGED))
         t = Transition(program.name, run.depth, state, index, action.text, binding, next_state,
-                       float(reward), self.ticks - t0, float(self.plant.time), terminal, reason)
+                       float(reward), self.ticks - t0, self.time, terminal, reason)
         if isinstance(action, ControllerAction):
             self._judge(action, binding, reason, lambda by_predicates: policy.judge(t, by_predicates))
+        why = None if goal or run.depth else self._mendable()
+        if why is not None:  # the experimenter puts the scene back: the step led to its start
+            self._restore(run, why)
+            t = replace(t, next_state=run.state(), terminal=False)
         self._transitions.append(t)
         self.observers.on_transition(t)
+        if why is not None:
+            self.observers.on_restore(why, len(self._restored))
         return t
 
     # --- controllers -----------------------------------------------------------------------
@@ -474,7 +497,7 @@ class Interpreter:
             PrimitiveSample(k, p.potential, float(prim.phi) if prim.defined else float("nan"),
                             float(pred.estimator.dphi), pred.symbol)
             for k, p, prim, pred in zip(keys, action.primitives, prims, preds))
-        view = TickView(self.ticks, float(self.plant.time), run.program.name, run.state(),
+        view = TickView(self.ticks, self.time, run.program.name, run.state(),
                         action.text, samples)
         for o in observers:
             o.on_tick(view)
@@ -647,6 +670,54 @@ class Interpreter:
                 if cyc.losses >= losses:
                     cyc.succeeded = False
                     self._fail(cyc)
+
+    # --- the experimenter ---------------------------------------------------------------------
+
+    def _mendable(self) -> str | None:
+        """The plant's problem now, if the experimenter may mend it by putting the scene back
+        (``params.restores`` not used up, within ``run_episode``, the plant says it can be)."""
+        if self._episode is None or len(self._restored) >= self.params.restores:
+            return None
+        why = self.plant.status()
+        restorable = getattr(self.plant, "restorable", None)
+        if why is None or restorable is None or not restorable():
+            return None
+        return why
+
+    def _restore(self, run: _Run, why: str) -> None:
+        """Put the episode's scene back, the robot at home, and start the predicates over.
+
+        What the episode learned stays: a binding in progress, or let go since the last restore
+        without having earned a reward, failed (the object fell while it ran, or after it made
+        its step), is recorded as such and is not tried again this episode until every option
+        has failed (cycle-through)."""
+        for cyc in self._cycles.values():
+            if cyc.pending and cyc.current is not None:
+                self._judge(cyc.action, cyc.current, "budget")
+        for action, context, binding in self._wins:  # let go after their step
+            keys = {controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, binding)}
+            earned = keys <= self._earned
+            self.binder.record(action, context, binding, earned)
+            cyc = self._cycles.get(action.text)
+            if cyc is not None and not earned:
+                cyc.failed.add(binding)
+        self._wins.clear()
+        self._earned.clear()
+        for cyc in self._cycles.values():
+            if cyc.current is not None and cyc.current not in cyc.failed:
+                self._fail(cyc)
+            cyc.current, cyc.pending, cyc.succeeded, cyc.losses = None, False, False, 0
+        self._restored.append(why)
+        self._time0 += float(self.plant.time)
+        scene, seed = self._episode
+        self.plant.reset(scene, seed)
+        self._predicates.clear()
+        self._had_reference.clear()
+        self._driven.clear()
+        self._ran = ()
+        run.current.clear()
+        run.sub.clear()
+        run.seen.clear()
 
     def end_episode(self) -> None:
         """The end of an episode (``run_episode`` calls it; a caller of ``run_program`` does):

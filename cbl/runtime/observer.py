@@ -27,7 +27,7 @@ class PrimitiveSample:
 @dataclass(frozen=True)
 class TickView:
     tick: int  # ticks since the episode began
-    time: float  # plant time
+    time: float  # plant time since the episode began (across restores of the scene)
     program: str  # the innermost running program
     state: State  # its state tuple
     action: str  # the running action's text
@@ -48,6 +48,10 @@ class Observer:
     def on_tick(self, view: TickView) -> None: ...
 
     def on_transition(self, t: Transition) -> None: ...
+
+    def on_restore(self, reason: str, count: int) -> None:
+        """The experimenter put the scene back after ``reason`` (the ``count``-th time this
+        episode); the episode goes on from the robot's home pose (RunParams.restores)."""
 
     def on_program_end(self, result: ProgramResult, depth: int) -> None: ...
 

@@ -18,6 +18,12 @@ class RunParams:
     ``law``, ``gain``, ``max_step``, ``damping``: passed to the composite controller.
     ``predicate``: keyword options of the convergence estimator.
     ``undefined_after``: ticks a reference must be missing before a predicate turns ``-``.
+    ``restores``: how often in one episode the experimenter puts the scene back when the plant
+    reports a problem it can mend (:meth:`~cbl.runtime.plant.Plant.status` with
+    ``restorable()`` true: the object fell out of play). The scene is the episode's own draw
+    again, the robot at home, the predicates start over, and the episode goes on: the bindings
+    that failed in it stay failed, so cycle-through tries the next one (the paper's s.4.3).
+    0: such a report ends the episode, like any other.
     """
 
     action_ticks: int = 600
@@ -30,6 +36,7 @@ class RunParams:
     damping: float | None = None
     predicate: Mapping[str, Any] = field(default_factory=dict)
     undefined_after: int = 5
+    restores: int = 0
 
     def composite_options(self) -> dict[str, Any]:
         opts: dict[str, Any] = {"law": self.law, "gain": self.gain}

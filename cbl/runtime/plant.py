@@ -69,4 +69,10 @@ class Plant(Protocol):
 
     def status(self) -> str | None:
         """``None`` while healthy; otherwise a one-line reason the episode must end
-        (the simulation diverged, the robot hit something it must not)."""
+        (the simulation diverged, the robot hit something it must not).
+
+        Optional: a plant whose problems are sometimes ones an experimenter mends by putting
+        the scene back (the object fell off the table) has ``restorable() -> bool``, true
+        while the reported problem is such a one; the run parameter ``restores`` then lets the
+        episode go on after a ``reset`` to its own scene and seed. Without it, every problem
+        ends the episode."""

@@ -22,7 +22,7 @@ class Transition:
     next_state: State
     reward: float
     ticks: int
-    time: float  # plant time at the end of the step
+    time: float  # plant time since the episode began at the end of the step (across restores)
     terminal: bool
     reason: str  # why the step ended: "state", "settled", "budget", "program", "plant"
 
@@ -47,6 +47,7 @@ class EpisodeResult:
     reward: float
     context: Mapping[str, object] = field(default_factory=dict)
     message: str = ""  # the plant's reason when it ended the episode
+    restores: tuple[str, ...] = ()  # the plant's reasons each time the scene was put back
 
     @property
     def goal(self) -> bool:

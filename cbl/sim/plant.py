@@ -169,9 +169,10 @@ class MujocoPlant:
         self._tick += 1
         self._checked = self._tick
         lost = self._lost
-        if lost is not None and self._qpos.item(lost[1]) < lost[2]:
+        if lost is not None and self._qpos.item(lost[1]) < lost[2] and self.health.reason is None:
             self.health.fail(f"the {lost[0]} fell out of play (its centre "
                              f"below z = {lost[2]:g} m) at t={d.time:.3f} s")
+            self._fell = True
         if self.health.check(d) is None:
             p = self.percept()  # (a new frame when one is due: the object model sees it)
             if self._remembered != self._frame and self.object_model.due(self._frame_time):
@@ -204,6 +205,7 @@ class MujocoPlant:
         self.presentation = pres
         ob = self.b.objects[pres.object] if pres is not None else None
         self._lost = None
+        self._fell = False
         if ob is not None and ob.lost_below is not None:
             self._lost = (ob.name, ob.qadr + 2, ob.lost_below)
         place(m, d, self.b.objects, pres, self.b.signs)
@@ -218,6 +220,11 @@ class MujocoPlant:
         self._preroll()
         self.refresh()
         self._remember(self.percept())
+
+    def restorable(self) -> bool:
+        """Is the problem :meth:`status` reports one an experimenter mends by putting the scene
+        back (the object fell out of play), not a failure of the simulation?"""
+        return self._fell  # (set only when the fall is the episode's first problem)
 
     def status(self) -> str | None:
         if self._checked == self._tick:  # checked by this tick's step: only steps warn
@@ -374,6 +381,7 @@ class MujocoPlant:
         self._checked = -1  # the tick whose step checked the health
         # the presented object's name, qpos z address and height under which it is out of play
         self._lost: tuple[str, int, float] | None = None
+        self._fell = False
         self._remembered = -1  # the frame whose percept the object model holds
         self._percept = Percept(None, None, None, math.nan)
 
