@@ -80,3 +80,20 @@ def test_query_prints_the_binding_psi_chooses(tmp_path):
     assert bad.returncode == 2 and "no learned action 'each'" in bad.stderr
     bad = cbl("query", "p.json", "reach", "colour=red", cwd=tmp_path)
     assert bad.returncode == 2 and "unknown context feature 'colour'" in bad.stderr
+
+
+def test_run_puts_the_fallen_large_ball_back_and_says_so(tmp_path):
+    """`cbl run` on MuJoCo with the description's restores: reach_touch_by_hand's one-handed
+    pushes roll the large ball off the table twice, the experimenter puts it back each time,
+    both hands touch it; the summary and the recording's episode log say so."""
+    pytest.importorskip("mujoco")
+    out = cbl("run", str(ROOT / "programs" / "reach_touch_by_hand.cbl"), "--scene", "large_center",
+              "--episodes", "1", "--record", "lb.rrd", "--summary", "s.json", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    [e] = json.loads((tmp_path / "s.json").read_text())["episodes"]
+    assert e["goal"] and e["message"] == ""
+    assert len(e["restores"]) == 2 and all("large_ball fell out of play" in r for r in e["restores"])
+    assert [t["reason"] for t in e["transitions"] if t["depth"] == 0].count("plant") == 2
+    log = [t[0] for t in read_recording(tmp_path / "lb.rrd")[f"{P.LOG}/episode"].values("TextLog:text")]
+    put_back = [t for t in log if t.startswith("the scene is put back")]
+    assert len(put_back) == 2 and "(2 this episode)" in put_back[1]

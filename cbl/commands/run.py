@@ -207,6 +207,7 @@ class _Collect(Observer):
             "episode": result.episode, "scene": result.scene, "seed": result.seed,
             "goal": result.goal, "outcome": result.result.outcome, "reward": result.reward,
             "context": dict(context), "message": result.message,
+            "restores": list(result.restores),
             "transitions": [
                 {"program": t.program, "depth": t.depth, "state": list(t.state),
                  "action": t.action_text, "binding": [list(b) for b in t.binding],
