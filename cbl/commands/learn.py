@@ -44,10 +44,10 @@ def run(args: argparse.Namespace) -> int:
         if args.plant != "mujoco":
             raise CblUsageError(f"--physics-hz is MuJoCo's physics rate; --plant {args.plant} has none")
         from cbl.errors import CblPlantError
-        from cbl.sim.plant import substeps
+        from cbl.sim.plant import CONTROL_HZ, substeps
 
         try:
-            substeps(args.physics_hz, 100.0)  # a rate the control ticks divide
+            substeps(args.physics_hz, CONTROL_HZ)  # a rate the control ticks divide
         except CblPlantError as e:
             raise CblUsageError(f"--physics-hz {args.physics_hz:g}: {e}") from None
         plant_options = (("physics_hz", float(args.physics_hz)),)
@@ -61,10 +61,11 @@ def run(args: argparse.Namespace) -> int:
             from cbl.errors import did_you_mean
 
             raise CblUsageError(f"unknown experiment '{n}'{did_you_mean(n, list(checked.experiments))}")
+    reference = None
     if args.reference:
-        from cbl.learn.report import check_reference
+        from cbl.learn.report import read_reference
 
-        check_reference(args.reference)
+        reference = read_reference(args.reference)
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -93,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"cbl learn: {f}")
     from cbl.learn.report import write_report
 
-    written = write_report(checked, docs, out, reference=args.reference)
+    written = write_report(checked, docs, out, reference=reference)
     for p in written:
         print(f"wrote {p}")
     return 1 if failures else 0

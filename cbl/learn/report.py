@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -23,8 +24,24 @@ from cbl.learn.curves import Curve, curve_of, curves_csv, greedy_per_scene, shar
 from cbl.learn.store import save_policy
 
 
+@dataclass(frozen=True)
+class Reference:
+    """Another run drawn beside this one (``--reference``): its curves.csv and, per program and
+    scene, the optima its summary.json lends."""
+
+    path: str
+    curve: Curve
+    optima: dict[str, dict[str, float]]
+
+
+def read_reference(path: str) -> Reference:
+    """Read a ``--reference`` run, once, before any trial runs: a bad one is a usage error
+    now, not after the learning."""
+    return Reference(path, _reference_curve(path), _reference_optima(path))
+
+
 def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, Any]]], out: Path,
-                 *, reference: str | None = None) -> list[Path]:
+                 *, reference: Reference | None = None) -> list[Path]:
     written: list[Path] = []
     curves: list[Curve] = []
     summary: dict[str, Any] = {}
@@ -32,7 +49,7 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
     optima = shared_optima(docs, {n: checked.experiments[n].program for n in docs})
     # and a reference run of that program lends its own: a run that stops exploring (Fig. 6)
     # may never see a scene's best, and normalised by its own best it would look better
-    lent = _reference_optima(reference) if reference else {}
+    lent = reference.optima if reference else {}
     for name, ds in docs.items():
         if not ds:
             continue
@@ -42,7 +59,7 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
         if prog.name in lent:
             ref_best = lent[prog.name]
             optimum = {s: max(optimum.get(s, 0.0), ref_best.get(s, 0.0)) for s in {*optimum, *ref_best}}
-            measured_in = [*measured_in, str(reference)]
+            measured_in = [*measured_in, reference.path]
         c = curve_of(name, ds, eps, optimum)
         curves.append(c)
         summary[name] = summary_of(c)
@@ -57,8 +74,7 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
         return written
     (out / "curves.csv").write_text(curves_csv(curves), encoding="utf-8")
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    ref = _reference_curve(reference) if reference else None
-    figures.plot_curves(curves, out / "figure.png", reference=ref)
+    figures.plot_curves(curves, out / "figure.png", reference=reference.curve if reference else None)
     written += [out / "curves.csv", out / "summary.json", out / "figure.png"]
     last = list(docs)[-1]
     written += _policy_outputs(checked, last, docs[last][-1], out)
@@ -91,13 +107,6 @@ def tree_text(checked: CheckedProgram, policy: dict[str, Any]) -> str | None:
 
     proc = ProceduralPolicy.from_json(policy["procedural"], checked.robot, np.random.default_rng(0))
     return "\n\n".join(proc.describe(k) for k in proc.models)
-
-
-def check_reference(path: str) -> None:
-    """Read a ``--reference`` run before any trial runs: a bad one is a usage error now, not
-    after the learning."""
-    _reference_curve(path)
-    _reference_optima(path)
 
 
 def _reference_optima(path: str) -> dict[str, dict[str, float]]:

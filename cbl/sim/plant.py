@@ -33,10 +33,14 @@ from cbl.sim.scenes import Presentation, draw, place, position_at
 from cbl.sim.vision import Blob, Percept, Stereo
 
 
+PHYSICS_HZ = 500.0  # MuJoCo's default rate here
+CONTROL_HZ = 100.0  # the control ticks' rate (cbl learn never changes it)
+
+
 class MujocoPlant:
     """A robot simulated in MuJoCo. ``model``/``data`` are MuJoCo's, for observers to read."""
 
-    def __init__(self, robot: Robot, *, physics_hz: float = 500.0, control_hz: float = 100.0,
+    def __init__(self, robot: Robot, *, physics_hz: float = PHYSICS_HZ, control_hz: float = CONTROL_HZ,
                  seed: int = 0, render: bool = False):
         self.robot = robot
         t = Tables(robot.path / "robot.toml")
