@@ -48,5 +48,5 @@ def run_params(kind: str, robot: Robot, **overrides: Any) -> RunParams:
                                    f"not a run parameter ({', '.join(sorted(names))})")
     try:
         return RunParams(**{**control, **overrides})
-    except TypeError as e:
+    except (TypeError, ValueError) as e:
         raise CblResourceError(f"{robot.path / 'robot.toml'}: [{kind}.control]: {e}") from None

@@ -38,6 +38,13 @@ class RunParams:
     undefined_after: int = 5
     restores: int = 0
 
+    def __post_init__(self) -> None:
+        for name in ("action_ticks", "min_ticks", "episode_ticks", "default_limit",
+                     "undefined_after", "restores"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise ValueError(f"{name} must be a whole number >= 0, not {v!r}")
+
     def composite_options(self) -> dict[str, Any]:
         opts: dict[str, Any] = {"law": self.law, "gain": self.gain}
         if self.max_step is not None:

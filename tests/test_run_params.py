@@ -1,0 +1,36 @@
+"""Run parameters from a robot description's ``[KIND.control]`` table: bad ones are one line."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from cbl.errors import CblResourceError
+from cbl.plants import run_params
+from cbl.runtime.params import RunParams
+from cbl.testing.planar import load_planar
+
+
+def with_control(**control):
+    robot = load_planar()
+    return dataclasses.replace(robot, plant={**robot.plant, "planar": {"control": control}})
+
+
+def test_the_table_sets_the_parameters_and_overrides_win():
+    p = run_params("planar", with_control(restores=2, gain=0.3), gain=0.5)
+    assert (p.restores, p.gain) == (2, 0.5)
+    assert RunParams().restores == 0  # no experimenter unless the description says so
+
+
+@pytest.mark.parametrize("bad", [-1, 1.5, "two", True])
+def test_a_bad_count_is_a_one_line_resource_error(bad):
+    with pytest.raises(CblResourceError, match=r"robot\.toml: \[planar\.control\]: restores must be a "
+                                                r"whole number >= 0") as e:
+        run_params("planar", with_control(restores=bad))
+    assert "\n" not in str(e.value)
+
+
+def test_an_unknown_key_names_the_parameters():
+    with pytest.raises(CblResourceError, match=r"key 'planar\.control\.restore': not a run parameter"):
+        run_params("planar", with_control(restore=2))
