@@ -638,15 +638,21 @@ class Interpreter:
             self._wins.append((cyc.action, cyc.context or {}, cyc.current))
         cyc.succeeded = False
 
-    def _record_wins(self) -> None:
-        """At the end of an episode, each binding kept by :meth:`_settle` is recorded: a success
-        when its controllers were engaged when the program earned a reward or reached its goal,
-        a failure otherwise (a right arm that converged short of a ball on the left made the
-        step it was judged by, but the touch came from the left hand, or not at all)."""
+    def _record_wins(self) -> list[tuple[ControllerAction, Binding]]:
+        """At the end of an episode (or at a restore), each binding kept by :meth:`_settle` is
+        recorded: a success when its controllers were engaged when the program earned a reward
+        or reached its goal, a failure otherwise (a right arm that converged short of a ball on
+        the left made the step it was judged by, but the touch came from the left hand, or not
+        at all). Returns the failures."""
+        failed = []
         for action, context, binding in self._wins:
             keys = {controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, binding)}
-            self.binder.record(action, context, binding, keys <= self._earned)
+            earned = keys <= self._earned
+            self.binder.record(action, context, binding, earned)
+            if not earned:
+                failed.append((action, binding))
         self._wins.clear()
+        return failed
 
     def _fail(self, cyc: _Cycle) -> None:
         cyc.failed.add(cyc.current)
@@ -694,14 +700,10 @@ class Interpreter:
         for cyc in self._cycles.values():
             if cyc.pending and cyc.current is not None:
                 self._judge(cyc.action, cyc.current, "budget")
-        for action, context, binding in self._wins:  # let go after their step
-            keys = {controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, binding)}
-            earned = keys <= self._earned
-            self.binder.record(action, context, binding, earned)
+        for action, binding in self._record_wins():  # let go after their step, no reward since
             cyc = self._cycles.get(action.text)
-            if cyc is not None and not earned:
+            if cyc is not None:
                 cyc.failed.add(binding)
-        self._wins.clear()
         self._earned.clear()
         for cyc in self._cycles.values():
             if cyc.current is not None and cyc.current not in cyc.failed:
