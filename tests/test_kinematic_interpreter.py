@@ -320,3 +320,60 @@ def test_the_touch_item_follows_the_hand_that_finds_a_reference(programs_dir, se
     touches = [t for t in top if t.action_text == "touch(f, hand)"]
     assert touches and touches[0].binding == (("f_hand_right", "hand_right"),)
     assert ep.goal and len(top) == 3
+
+
+class Pessimist:
+    """A learned policy's values at their worst: every step that earns nothing is called a
+    failure. The rules of the program choose the actions."""
+
+    def __init__(self):
+        from cbl.runtime.policy import RulePolicy
+
+        self.rules = RulePolicy()
+
+    def begin(self, program):
+        pass
+
+    def choose(self, program, state):
+        return self.rules.choose(program, state)
+
+    def observe(self, t):
+        pass
+
+    def judge(self, t, by_predicates):
+        return t.reward > 0.0
+
+
+def test_the_values_fault_a_binding_only_where_its_controllers_stopped_short(by_hand):
+    """The left hand on the ball on the left, judged by values that call every step without
+    reward a failure. While the reach still moves (the state changed under it) and once every
+    controller has converged, the values cannot fault the resources: the left hand is never
+    failed and touches. The right hand, tried nowhere here, is not needed."""
+    binder = Recording(by_hand.robot)
+    ep = Interpreter(by_hand, KinematicPlant(by_hand.robot), binder=binder,
+                     policies={"reach_touch_by_hand": Pessimist()}).run_episode(
+        "reach_touch_by_hand", scene="small_left", only=["arm_left", "hand_left", "arm_right", "hand_right"])
+    top = [t for t in ep.result.transitions if t.depth == 0]
+    moving = [t for t in top if t.binding and t.reason == "state" and t.next_state[1] == "0"]
+    assert ep.goal and moving, [(t.state, t.action_text, t.next_state, t.reason) for t in top]
+    assert all(("x_sat", "arm_left") in t.binding or ("f_hand_left", "hand_left") in t.binding
+               for t in top if t.binding), [(t.action_text, t.binding) for t in top]
+    left = [(text, ok) for text, _, b, ok in binder.outcomes if any(e.endswith("_left") for _, e in b)]
+    assert left and all(ok for _, ok in left), binder.outcomes
+
+
+def test_a_binding_still_under_test_at_the_goal_is_a_success_when_it_earned_it(programs_dir):
+    """`touch <| reach` makes contact with the reach still moving; `touch` alone then closes
+    the fingers and ends the run, the reach not yet at 1. The composite's binding was never
+    judged (its controllers never stopped short), and at the episode's end it is recorded as
+    the success it was, not failed as a run that ended short of 1."""
+    from cbl.lang.load import check_text
+
+    checked = check_text(ENGAGED, "<test>", base_dir=programs_dir)
+    binder = Recording(checked.robot)
+    ep = Interpreter(checked, KinematicPlant(checked.robot), binder=binder,
+                     policies={"engaged": Pessimist()}).run_episode(
+        "engaged", scene="small_front", only=["arm_left", "hand_left", "arm_right", "hand_right"])
+    assert ep.goal and ep.result.transitions[-1].next_state == ("0", "1")
+    composite = [(b, ok) for text, _, b, ok in binder.outcomes if "<|" in text]
+    assert composite == [((("f_hand_left", "hand_left"), ("x_sat", "arm_left")), True)], binder.outcomes

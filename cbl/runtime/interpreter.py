@@ -580,7 +580,12 @@ class Interpreter:
         learned one judges by its values whether the step went where it should, and has no
         opinion while its values cannot tell (the paper's concurrent learner, who "does not
         know if this is due to having a poor declarative or poor procedural policy"), which
-        leaves the binding in place. A step that lost a reference the binding had is not put to
+        leaves the binding in place. The values fault a binding only where its controllers
+        stopped short, or ran out of time: not while one of them still moves (a converged
+        reach moving again as the touch presses: the state went back, the hand is still at
+        work), and not when all of them converged (psi's question is Pr(p = 1), paper Eq. 10;
+        a step that went nowhere with every controller at ``1`` was the wrong action, not the
+        wrong resources). Such a binding stays under test. A step that lost a reference the binding had is not put to
         the policy: the binding fails at its ``LOSSES_TO_FAIL``-th loss of a reference it had
         (contact made, then lost: the hand pushed the object away), not at a first bounce; a
         controller's failure fails every binding in progress that uses that controller.
@@ -618,6 +623,8 @@ class Interpreter:
             ok = by_predicates
         else:
             ok = verdict(by_predicates)
+            if ok is False and (by_predicates is True or (by_predicates is None and MOVING in symbols)):
+                ok = None  # not stopped short: the values cannot fault these resources
         if ok is True and not cyc.succeeded:
             cyc.succeeded, cyc.pending = True, False  # recorded when it is let go (_settle)
         elif ok is False:
@@ -646,8 +653,7 @@ class Interpreter:
         at all). Returns the failures."""
         failed = []
         for action, context, binding in self._wins:
-            keys = {controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, binding)}
-            earned = keys <= self._earned
+            earned = _keys(action, binding) <= self._earned
             self.binder.record(action, context, binding, earned)
             if not earned:
                 failed.append((action, binding))
@@ -669,9 +675,7 @@ class Interpreter:
         for cyc in self._cycles.values():
             if cyc.current is None or cyc.current in cyc.failed:
                 continue
-            keys = {controller_key(p.potential, s, e)
-                    for p, (s, e) in zip(cyc.action.primitives, cyc.current)}
-            if keys & failed:
+            if _keys(cyc.action, cyc.current) & failed:
                 cyc.losses += 1
                 if cyc.losses >= losses:
                     cyc.succeeded = False
@@ -723,14 +727,23 @@ class Interpreter:
 
     def end_episode(self) -> None:
         """The end of an episode (``run_episode`` calls it; a caller of ``run_program`` does):
-        a binding still in progress is judged by its predicates, and every success not failed
-        since is recorded."""
+        a binding still in progress is a success when its controllers were engaged at a
+        reward or the goal (the goal came while the reach of ``touch <| reach`` still moved),
+        else judged by its predicates; every success not failed since is recorded."""
         for cyc in self._cycles.values():
             if cyc.pending and cyc.current is not None:
-                self._judge(cyc.action, cyc.current, "budget")
+                if _keys(cyc.action, cyc.current) <= self._earned:
+                    cyc.succeeded, cyc.pending = True, False
+                else:
+                    self._judge(cyc.action, cyc.current, "budget")
         for cyc in self._cycles.values():
             self._settle(cyc)
         self._record_wins()
+
+
+def _keys(action: ControllerAction, binding: Binding) -> set[str]:
+    """The controllers ``binding`` makes of ``action``'s primitives."""
+    return {controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, binding)}
 
 
 def _plain(context: Mapping[str, object]) -> dict[str, object]:
