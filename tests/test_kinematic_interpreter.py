@@ -377,3 +377,39 @@ def test_a_binding_still_under_test_at_the_goal_is_a_success_when_it_earned_it(p
     assert ep.goal and ep.result.transitions[-1].next_state == ("0", "1")
     composite = [(b, ok) for text, _, b, ok in binder.outcomes if "<|" in text]
     assert composite == [((("f_hand_left", "hand_left"), ("x_sat", "arm_left")), True)], binder.outcomes
+
+
+RERUN = """robot dexter
+potential reach : x -> theta = quadratic()
+potential touch : f -> theta = quadratic(reference = 2.0)
+program rerun {
+    actions { touch(f, hand) <| reach(x, arm)   reach(x, arm) }
+    state (reach, touch)
+    policy {
+        (1, -) => reach(x, arm)
+        (_, _) => touch(f, hand) <| reach(x, arm)
+    }
+    goal (_, 1)
+    limit 12
+}
+"""
+
+
+def test_a_step_that_changed_nothing_is_put_to_the_values_even_with_every_controller_at_1(programs_dir):
+    """On the ball on the right the left arm (first in the cycling order) converges short of
+    it, (1, -), and the rules then re-run `reach` alone, which keeps the engaged left arm: it
+    converges again and nothing changes. Every controller is at 1, but the step did nothing,
+    so the values fail it and cycle-through moves on to the other arms, which touch."""
+    from cbl.lang.load import check_text
+
+    checked = check_text(RERUN, "<test>", base_dir=programs_dir)
+    binder = Recording(checked.robot)
+    ep = Interpreter(checked, KinematicPlant(checked.robot), binder=binder,
+                     policies={"rerun": Pessimist()}).run_episode(
+        "rerun", scene="small_right", only=["arm_left", "hand_left", "arm_right", "hand_right"])
+    top = [t for t in ep.result.transitions if t.depth == 0]
+    rerun = [t for t in top if t.action_text == "reach(x, arm)"]
+    assert ep.goal, [(t.state, t.action_text, t.binding, t.next_state, t.reason) for t in top]
+    assert rerun and rerun[0].binding == (("x_sat", "arm_left"),) and rerun[0].reason == "settled"
+    assert ((("x_sat", "arm_left"),), False) in [(b, ok) for text, _, b, ok in binder.outcomes
+                                                  if text == "reach(x, arm)"]

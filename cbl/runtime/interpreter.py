@@ -583,9 +583,12 @@ class Interpreter:
         leaves the binding in place. The values fault a binding only where its controllers
         stopped short, or ran out of time: not while one of them still moves (a converged
         reach moving again as the touch presses: the state went back, the hand is still at
-        work), and not when all of them converged (psi's question is Pr(p = 1), paper Eq. 10;
-        a step that went nowhere with every controller at ``1`` was the wrong action, not the
-        wrong resources). Such a binding stays under test. A step that lost a reference the binding had is not put to
+        work), and not when all of them converged on the way to another state (psi's question
+        is Pr(p = 1), paper Eq. 10: a reach converging from (1, 0, 0) to (1, 1, 0) made its
+        transition, whatever the values make of that state). Such a binding stays under test.
+        A step that left the state as it was is put to the values even with every controller
+        at ``1``: re-running the right arm, converged short of a ball on the left, does nothing,
+        and failing it is what moves cycle-through on to the other arms. A step that lost a reference the binding had is not put to
         the policy: the binding fails at its ``LOSSES_TO_FAIL``-th loss of a reference it had
         (contact made, then lost: the hand pushed the object away), not at a first bounce; a
         controller's failure fails every binding in progress that uses that controller.
@@ -623,7 +626,8 @@ class Interpreter:
             ok = by_predicates
         else:
             ok = verdict(by_predicates)
-            if ok is False and (by_predicates is True or (by_predicates is None and MOVING in symbols)):
+            if ok is False and (by_predicates is None and MOVING in symbols
+                                or by_predicates is True and reason == "state"):
                 ok = None  # not stopped short: the values cannot fault these resources
         if ok is True and not cyc.succeeded:
             cyc.succeeded, cyc.pending = True, False  # recorded when it is let go (_settle)
