@@ -588,10 +588,11 @@ class Interpreter:
         transition, whatever the values make of that state). Such a binding stays under test.
         A step that left the state as it was is put to the values even with every controller
         at ``1``: re-running the right arm, converged short of a ball on the left, does nothing,
-        and failing it is what moves cycle-through on to the other arms. A step that lost a reference the binding had is not put to
-        the policy: the binding fails at its ``LOSSES_TO_FAIL``-th loss of a reference it had
-        (contact made, then lost: the hand pushed the object away), not at a first bounce; a
-        controller's failure fails every binding in progress that uses that controller.
+        and failing it is what moves cycle-through on to the other arms. A step that lost a
+        reference the binding had is not put to the policy: the binding fails at its
+        ``LOSSES_TO_FAIL``-th loss of a reference it had (contact made, then lost: the hand
+        pushed the object away), not at a first bounce; a controller's failure fails every
+        binding in progress that uses that controller.
 
         The outcome is recorded with the context seen when the action's first binding of the
         episode had a reference (the object as it was when the choice was put to the test,
