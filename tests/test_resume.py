@@ -111,6 +111,37 @@ def test_a_caller_that_names_no_plant_resumes_a_trial_that_names_one(tmp_path):
     assert again["records"] == whole["records"]
 
 
+def test_a_trial_resumes_only_with_the_run_parameters_it_was_saved_with(tmp_path):
+    """A checkpoint records its run parameters (from the robot description's
+    `[KIND.control]`): resuming it after `restores` changed is refused, in one line that names
+    the parameter and both values; a checkpoint saved before plans recorded them resumes."""
+    import pytest
+
+    from cbl.errors import CblDataError
+    from cbl.learn.trial import load_trial, run_trial, save_trial
+    from cbl.plants import make_plant
+    from cbl.runtime.params import RunParams
+
+    checked, plan = _planar_plan((("kind", "planar"),))
+    ck = tmp_path / "trial.json"
+    whole = run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck,
+                      params=RunParams(restores=0), greedy_runs=False)
+    assert load_trial(ck)["plan"]["params"]["restores"] == 0
+    doc = load_trial(ck)
+    doc["records"], doc["done"] = doc["records"][:1], False
+    save_trial(ck, doc)
+    with pytest.raises(CblDataError, match=r"other run parameters \(restores 0, now 2\)"):
+        run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck, resume=True,
+                  params=RunParams(restores=2), greedy_runs=False)
+
+    del doc["plan"]["params"]  # an older file
+    save_trial(ck, doc)
+    resumed = run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck,
+                        resume=True, params=RunParams(restores=0), greedy_runs=False)
+    assert resumed["records"] == whole["records"]
+    assert load_trial(ck)["plan"]["params"]["restores"] == 0  # recorded from now on
+
+
 def test_episode_records_count_restores_and_older_records_without_the_count_load(tmp_path):
     """Each record says how often the scene was put back in its episode; a trial saved before
     records had that count loads and resumes; a record with a key of its own is refused."""

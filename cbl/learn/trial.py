@@ -11,7 +11,7 @@ that draw the policy graph.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
@@ -52,6 +52,9 @@ class Plan:
     # the plant the trial runs on, (("kind", "mujoco"), ("physics_hz", 200.0), ...): a resumed
     # trial must go on with the same one (empty: not recorded, as before it was)
     plant: tuple[tuple[str, Any], ...] = ()
+    # the run parameters (tick budgets, gain, restores, ...) as canonical JSON text: a resumed
+    # trial must go on with the same ones (empty: not recorded, as before session 13)
+    params: str = ""
 
     @property
     def episodes(self) -> int:
@@ -208,9 +211,19 @@ def run_trial(
     if learner is None:
         learner = new_learner(checked, plan.program, rng)
     records: list[EpisodeRecord] = []
+    plan = replace(plan, params=params_text(params or RunParams()))
     if resume and checkpoint is not None and checkpoint.exists():
         doc = load_trial(checkpoint)
         saved_plan, wanted = doc["plan"], plan_json(plan)
+        if "params" not in saved_plan:  # saved before plans named their run parameters
+            wanted.pop("params", None)
+        elif saved_plan["params"] != wanted["params"]:
+            changed = sorted(k for k in set(saved_plan["params"]) | set(wanted["params"])
+                             if saved_plan["params"].get(k) != wanted["params"].get(k))
+            raise CblDataError(f"{checkpoint}: saved with other run parameters ("
+                               + ", ".join(f"{k} {saved_plan['params'].get(k)!r}, now "
+                                           f"{wanted['params'].get(k)!r}" for k in changed)
+                               + "); remove it or drop --resume")
         if "plant" in saved_plan and "plant" in wanted and saved_plan["plant"] != wanted["plant"]:
             raise CblDataError(f"{checkpoint}: saved for another plant ({_plant_text(saved_plan['plant'])}, "
                                f"not {_plant_text(wanted['plant'])}); remove it or drop --resume")
@@ -297,7 +310,14 @@ def plan_json(plan: Plan) -> dict[str, Any]:
     }
     if plan.plant:
         out["plant"] = dict(plan.plant)
+    if plan.params:
+        out["params"] = json.loads(plan.params)
     return out
+
+
+def params_text(params: RunParams) -> str:
+    """The run parameters as canonical JSON text (what a plan records)."""
+    return json.dumps(asdict(params), sort_keys=True, allow_nan=False)
 
 
 def _plant_text(plant: Any) -> str:
