@@ -134,6 +134,12 @@ def test_a_trial_resumes_only_with_the_run_parameters_it_was_saved_with(tmp_path
         run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck, resume=True,
                   params=RunParams(restores=2), greedy_runs=False)
 
+    doc["plan"]["params"] = 5  # a damaged file: one line, not a traceback
+    save_trial(ck, doc)
+    with pytest.raises(CblDataError, match=r"plan\.params: must be an object"):
+        run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck, resume=True,
+                  params=RunParams(restores=0), greedy_runs=False)
+
     del doc["plan"]["params"]  # an older file
     save_trial(ck, doc)
     resumed = run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck,

@@ -34,3 +34,12 @@ def test_a_bad_count_is_a_one_line_resource_error(bad):
 def test_an_unknown_key_names_the_parameters():
     with pytest.raises(CblResourceError, match=r"key 'planar\.control\.restore': not a run parameter"):
         run_params("planar", with_control(restore=2))
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), "fast", True])
+def test_a_bad_gain_is_a_one_line_resource_error(bad):
+    """A non-finite or non-numeric gain would otherwise reach the control law (and the trial
+    file, which holds only finite numbers)."""
+    with pytest.raises(CblResourceError, match=r"\[planar\.control\]: gain must be a finite number") as e:
+        run_params("planar", with_control(gain=bad))
+    assert "\n" not in str(e.value)

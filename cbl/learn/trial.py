@@ -217,6 +217,8 @@ def run_trial(
         saved_plan, wanted = doc["plan"], plan_json(plan)
         if "params" not in saved_plan:  # saved before plans named their run parameters
             wanted.pop("params", None)
+        elif not isinstance(saved_plan["params"], dict):
+            raise CblDataError(f"{checkpoint}: plan.params: must be an object of run parameters")
         elif saved_plan["params"] != wanted["params"]:
             changed = sorted(k for k in set(saved_plan["params"]) | set(wanted["params"])
                              if saved_plan["params"].get(k) != wanted["params"].get(k))
@@ -317,7 +319,7 @@ def plan_json(plan: Plan) -> dict[str, Any]:
 
 def params_text(params: RunParams) -> str:
     """The run parameters as canonical JSON text (what a plan records)."""
-    return json.dumps(asdict(params), sort_keys=True, allow_nan=False)
+    return json.dumps(asdict(params), sort_keys=True, allow_nan=False, default=str)
 
 
 def _plant_text(plant: Any) -> str:

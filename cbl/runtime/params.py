@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -44,6 +45,14 @@ class RunParams:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"{name} must be a whole number >= 0, not {v!r}")
+        for name in ("gain", "max_step", "damping"):
+            v = getattr(self, name)
+            if v is None and name != "gain":
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"{name} must be a finite number, not {v!r}")
+        if not isinstance(self.predicate, Mapping):
+            raise ValueError(f"predicate must be a table of options, not {self.predicate!r}")
 
     def composite_options(self) -> dict[str, Any]:
         opts: dict[str, Any] = {"law": self.law, "gain": self.gain}
