@@ -189,11 +189,8 @@ class Interpreter:
     def begin_episode(self, only: Collection[str] | None = None) -> None:
         """Forget the predicates and cycle-through state of the last episode."""
         self.only = frozenset(only) if only else None
-        self._predicates.clear()
+        self._forget_controllers()
         self._cycles.clear()
-        self._had_reference.clear()
-        self._driven.clear()
-        self._ran = ()
         self._earned.clear()
         self._wins.clear()
         self._transitions = []
@@ -202,6 +199,13 @@ class Interpreter:
         self._episode = None  # (scene, seed) inside run_episode: what a restore puts back
         self._restored = []  # the plant's reasons, one per restore
         self._time0 = 0.0  # plant time before the last restore
+
+    def _forget_controllers(self) -> None:
+        """Start every predicate over from ``X``: none has a reference, none was driven."""
+        self._predicates.clear()
+        self._had_reference.clear()
+        self._driven.clear()
+        self._ran = ()
 
     @property
     def time(self) -> float:
@@ -722,10 +726,7 @@ class Interpreter:
         self._time0 += float(self.plant.time)
         scene, seed = self._episode
         self.plant.reset(scene, seed)
-        self._predicates.clear()
-        self._had_reference.clear()
-        self._driven.clear()
-        self._ran = ()
+        self._forget_controllers()
         run.current.clear()
         run.sub.clear()
         run.seen.clear()
