@@ -60,10 +60,13 @@ def test_saccade_track_finds_the_hidden_ball(by_hand):
     assert plant.signal("q_sat") is not None
 
 
-ENGAGED = """robot dexter
+# the potentials of the small test programs below (as in programs/reach_touch.cbl)
+HEADER = """robot dexter
 potential reach : x -> theta = quadratic()
 potential touch : f -> theta = quadratic(reference = 2.0)
-program engaged {
+"""
+
+ENGAGED = HEADER + """program engaged {
     actions { touch(f, hand) <| reach(x, arm)   touch(f, hand) }
     state (reach, touch)
     policy {
@@ -170,10 +173,7 @@ def test_a_contact_lost_once_is_left_to_the_count_of_losses(by_hand):
     assert LOSSES_TO_FAIL > 1
 
 
-SHORT = """robot dexter
-potential reach : x -> theta = quadratic()
-potential touch : f -> theta = quadratic(reference = 2.0)
-program short {
+SHORT = HEADER + """program short {
     actions { reach(x, arm)   touch(f, hand) <| reach(x, arm) }
     state (reach, touch)
     policy {
@@ -283,10 +283,7 @@ def test_a_choice_made_before_the_object_is_seen_is_ranked_again_once_it_is(by_h
     assert ("f_hand_left", "hand_left") in last_binding(ep)
 
 
-FOLLOW = """robot dexter
-potential reach : x -> theta = quadratic()
-potential touch : f -> theta = quadratic(reference = 2.0)
-program follow {
+FOLLOW = HEADER + """program follow {
     actions {
         touch(f_hand_left, hand_left) <| reach(x_sat, arm_left)
         reach(x_sat, arm_right)
@@ -379,10 +376,7 @@ def test_a_binding_still_under_test_at_the_goal_is_a_success_when_it_earned_it(p
     assert composite == [((("f_hand_left", "hand_left"), ("x_sat", "arm_left")), True)], binder.outcomes
 
 
-RERUN = """robot dexter
-potential reach : x -> theta = quadratic()
-potential touch : f -> theta = quadratic(reference = 2.0)
-program rerun {
+RERUN = HEADER + """program rerun {
     actions { touch(f, hand) <| reach(x, arm)   reach(x, arm) }
     state (reach, touch)
     policy {
