@@ -69,6 +69,20 @@ def test_a_reference_run_lends_its_optimum_and_is_checked_before_any_trial(tmp_p
     assert missing.returncode == 2 and "not a curves.csv" in missing.stderr
 
 
+def test_a_resume_that_fails_leaves_the_earlier_results_as_they_were(tmp_path):
+    """A resume whose trials were saved for another plan fails each trial with one line, and
+    writes no report: the earlier run's curves, summary and figure stay, not a report of trial
+    files that are not this run's."""
+    out = tmp_path / "o"
+    assert _learn("--out", out).returncode == 0
+    before = {f: (out / f).read_bytes() for f in ("curves.csv", "summary.json", "figure.png")}
+    again = _learn("--out", out, "--resume", "--episodes", "5")
+    assert again.returncode == 1 and "Traceback" not in again.stderr, again.stderr
+    assert again.stderr.count("saved for another plan") == 2, again.stderr
+    assert "nothing written" in again.stderr and "wrote" not in again.stdout
+    assert {f: (out / f).read_bytes() for f in before} == before
+
+
 def test_a_bad_physics_rate_is_one_line_before_any_trial(tmp_path):
     out = _learn("--physics-hz", "200", "--out", tmp_path / "o")
     assert out.returncode == 2 and "--physics-hz is MuJoCo's physics rate; --plant planar has none" \

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -72,8 +73,9 @@ def run(args: argparse.Namespace) -> int:
     except OSError as e:
         raise CblUsageError(f"--out {out}: {e.strerror}") from None
     from cbl.learn.experiment import jobs_for, run_jobs
-    from cbl.learn.trial import load_trial
 
+    # the report is of this run's trials: a trial that failed (a checkpoint saved for another
+    # plan, a plant error) is left out, and what its file holds is not read as this run's
     docs: dict[str, list[dict[str, Any]]] = {}
     failures: list[str] = []
     for name in names:
@@ -82,16 +84,24 @@ def run(args: argparse.Namespace) -> int:
         jobs = jobs_for(args.file, name, range(trials), seed=args.seed, plant=args.plant, out=out,
                         resume=args.resume, episodes=args.episodes,
                         explore_after=args.explore_off_after, plant_options=plant_options)
+        finished: dict[int, dict[str, Any]] = {}
         with _progress(f"{name} ({plant_label})", trials) as advance:
             def done(job, doc, err):
                 if err:
                     failures.append(f"{name} trial {job.trial}: {err}")
+                elif doc is not None:
+                    finished[job.trial] = doc
                 advance(job.trial, doc)
 
             run_jobs(jobs, args.jobs, done)
-        docs[name] = [load_trial(Path(j.checkpoint)) for j in jobs if Path(j.checkpoint).exists()]
+        if finished:
+            docs[name] = [finished[t] for t in sorted(finished)]
     for f in failures:
-        print(f"cbl learn: {f}")
+        print(f"cbl learn: {f}", file=sys.stderr)
+    if not docs:
+        print(f"cbl learn: no trial finished: nothing written to {out} (its earlier results "
+              "are as they were)", file=sys.stderr)
+        return 1
     from cbl.learn.report import write_report
 
     written = write_report(checked, docs, out, reference=reference)
