@@ -36,6 +36,31 @@ def make_plant(kind: str, robot: Robot, **options: Any) -> Plant:
     raise CblUsageError(f"unknown plant '{kind}'; known: {', '.join(PLANTS)}")
 
 
+def rate_options(kind: str, physics_hz: float | None = None,
+                 control_hz: float | None = None) -> tuple[tuple[str, float], ...]:
+    """The rate flags (``--physics-hz``, ``--control-hz``) as plant options for ``kind``,
+    checked before anything runs: they are MuJoCo's rates, positive and finite, and the
+    physics runs a whole number of steps per control tick. A bad one is a usage error naming
+    the flag."""
+    given = [(flag, v) for flag, v in (("physics-hz", physics_hz), ("control-hz", control_hz))
+             if v is not None]
+    if not given:
+        return ()
+    if kind != "mujoco":
+        flag = given[0][0]
+        raise CblUsageError(f"--{flag} is MuJoCo's {flag.split('-')[0]} rate; --plant {kind} has none")
+    from cbl.errors import CblPlantError
+    from cbl.sim.plant import CONTROL_HZ, PHYSICS_HZ, substeps
+
+    try:
+        substeps(PHYSICS_HZ if physics_hz is None else physics_hz,
+                 CONTROL_HZ if control_hz is None else control_hz)
+    except CblPlantError as e:
+        flags = " ".join(f"--{flag} {v:g}" for flag, v in given)
+        raise CblUsageError(f"{flags}: {e.message}") from None
+    return tuple((flag.replace("-", "_"), float(v)) for flag, v in given)
+
+
 def run_params(kind: str, robot: Robot, **overrides: Any) -> RunParams:
     """The run parameters for ``robot`` on plant ``kind``: the description's
     ``[KIND.control]`` table (e.g. ``[mujoco.control] gain = 0.2``), then ``overrides``."""

@@ -97,3 +97,20 @@ def test_run_puts_the_fallen_large_ball_back_and_says_so(tmp_path):
     log = [t[0] for t in read_recording(tmp_path / "lb.rrd")[f"{P.LOG}/episode"].values("TextLog:text")]
     put_back = [t for t in log if t.startswith("the scene is put back")]
     assert len(put_back) == 2 and "(2 this episode)" in put_back[1]
+
+
+def test_run_checks_the_rate_flags_before_anything_runs(tmp_path):
+    """A rate MuJoCo cannot run, or a rate for a plant that has none, is one line and exit 2,
+    before the program is loaded or anything is written (not a plant error after the start,
+    not a flag silently dropped)."""
+    program = str(ROOT / "programs" / "experiments.cbl")
+    for args, why in ((("--physics-hz", "7"), "--physics-hz 7: physics_hz (7) must be a whole multiple"),
+                      (("--physics-hz", "0"), "--physics-hz 0: physics_hz and control_hz must be positive"),
+                      (("--control-hz", "300"), "--control-hz 300: physics_hz (500) must be a whole multiple"),
+                      (("--plant", "kinematic", "--physics-hz", "200"),
+                       "--physics-hz is MuJoCo's physics rate; --plant kinematic has none"),
+                      (("--plant", "kinematic", "--control-hz", "50"),
+                       "--control-hz is MuJoCo's control rate; --plant kinematic has none")):
+        out = cbl("run", program, "--experiment", "staged", "--episodes", "1", *args, cwd=tmp_path)
+        assert out.returncode == 2 and why in out.stderr, (args, out.stderr)
+        assert len(out.stderr.strip().splitlines()) == 1 and not list(tmp_path.iterdir()), args

@@ -40,18 +40,9 @@ def run(args: argparse.Namespace) -> int:
         v = getattr(args, flag)
         if v is not None and v < 1:
             raise CblUsageError(f"--{flag} must be at least 1, not {v}")
-    plant_options: tuple[tuple[str, Any], ...] = ()
-    if args.physics_hz is not None:
-        if args.plant != "mujoco":
-            raise CblUsageError(f"--physics-hz is MuJoCo's physics rate; --plant {args.plant} has none")
-        from cbl.errors import CblPlantError
-        from cbl.sim.plant import CONTROL_HZ, substeps
+    from cbl.plants import rate_options
 
-        try:
-            substeps(args.physics_hz, CONTROL_HZ)  # a rate the control ticks divide
-        except CblPlantError as e:
-            raise CblUsageError(f"--physics-hz {args.physics_hz:g}: {e}") from None
-        plant_options = (("physics_hz", float(args.physics_hz)),)
+    plant_options = rate_options(args.plant, args.physics_hz)
     plant_label = args.plant + "".join(f", {v:g} Hz physics" for _, v in plant_options)
     checked = load_program(args.file)
     names = args.experiment or list(checked.experiments)
@@ -68,6 +59,8 @@ def run(args: argparse.Namespace) -> int:
 
         reference = read_reference(args.reference)
     out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise CblUsageError(f"--out {out}: not a directory (it is a file)")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:

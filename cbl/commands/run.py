@@ -53,6 +53,9 @@ def run(args: argparse.Namespace) -> int:
         v = getattr(args, flag)
         if v is not None and v < 1:
             raise CblUsageError(f"--{flag.replace('_', '-')} must be at least 1, not {v}")
+    from cbl.plants import rate_options
+
+    options: dict[str, Any] = dict(rate_options(args.plant, args.physics_hz, args.control_hz))
     checked = load_program(args.file)
     if checked.robot is None:
         raise CblUsageError(f"{args.file} names no robot: nothing to run it on")
@@ -68,11 +71,6 @@ def run(args: argparse.Namespace) -> int:
                else new_learner(checked, plan.program, rng))
     if learner.program.name != plan.program:
         raise CblUsageError(f"--policy is for program '{learner.program.name}', not '{plan.program}'")
-    options: dict[str, Any] = {}
-    if args.physics_hz and args.plant == "mujoco":
-        options["physics_hz"] = args.physics_hz
-    if args.control_hz and args.plant == "mujoco":
-        options["control_hz"] = args.control_hz
     plant = make_plant(args.plant, checked.robot, **options)
     params = run_params(args.plant, checked.robot)
     from dataclasses import replace
