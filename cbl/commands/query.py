@@ -12,7 +12,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("action", help="an abstract action as learned (e.g. 'reach', or "
                                   "'touch(f, hand) <| reach(x, arm)')")
     p.add_argument("context", nargs="*", metavar="FEATURE=VALUE",
-                   help="context features: position=0.5,-0.3,0.8 velocity=0,0.2,0 volume=0.0005 locale=left")
+                   help="context features: position=0.5,-0.3,0.8 velocity=0,0.2,0 volume=0.0005 locale=left; "
+                        "a feature not given reads as not perceived, as when the object is out of view")
     p.add_argument("--robot", help="the robot (a name or a robot folder) the policy was learned on (default: from the policy)")
 
 
