@@ -140,6 +140,12 @@ def test_a_trial_resumes_only_with_the_run_parameters_it_was_saved_with(tmp_path
         run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck, resume=True,
                   params=RunParams(restores=0), greedy_runs=False)
 
+    for bad in (5, ["params"]):  # a plan that is not an object at all
+        save_trial(ck, {**doc, "plan": bad})
+        with pytest.raises(CblDataError, match=r"plan: must be an object"):
+            run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck,
+                      resume=True, params=RunParams(restores=0), greedy_runs=False)
+
     del doc["plan"]["params"]  # an older file
     save_trial(ck, doc)
     resumed = run_trial(checked, plan, make_plant("planar", checked.robot), checkpoint=ck,

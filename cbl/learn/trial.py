@@ -189,6 +189,36 @@ def reseed(interp: Interpreter, learner: Learner, plan: Plan, episode: int) -> N
         learner.procedural.rng.bit_generator.state = episode_seed(plan, episode, 4).bit_generator.state
 
 
+def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, Any]) -> None:
+    """A checkpoint resumes only the plan it was saved for: the same experiment, seed and
+    episodes, the same run parameters and the same plant. A file saved before plans named
+    their run parameters or their plant (or a caller that names no plant) is not compared on
+    what it lacks."""
+    if not isinstance(saved, dict):
+        raise CblDataError(f"{checkpoint}: plan: must be an object")
+    saved, wanted = dict(saved), dict(wanted)
+    if "params" not in saved:
+        wanted.pop("params", None)
+    elif not isinstance(saved["params"], dict):
+        raise CblDataError(f"{checkpoint}: plan.params: must be an object of run parameters")
+    elif saved["params"] != wanted["params"]:
+        changed = sorted(k for k in set(saved["params"]) | set(wanted["params"])
+                         if saved["params"].get(k) != wanted["params"].get(k))
+        raise CblDataError(f"{checkpoint}: saved with other run parameters ("
+                           + ", ".join(f"{k} {saved['params'].get(k)!r}, now "
+                                       f"{wanted['params'].get(k)!r}" for k in changed)
+                           + "); remove it or drop --resume")
+    if "plant" in saved and "plant" in wanted and saved["plant"] != wanted["plant"]:
+        raise CblDataError(f"{checkpoint}: saved for another plant ({_plant_text(saved['plant'])}, "
+                           f"not {_plant_text(wanted['plant'])}); remove it or drop --resume")
+    if "plant" not in saved or "plant" not in wanted:
+        saved.pop("plant", None)
+        wanted.pop("plant", None)
+    if saved != wanted:
+        raise CblDataError(f"{checkpoint}: saved for another plan (experiment, seed or "
+                           "episodes differ); remove it or drop --resume")
+
+
 def run_trial(
     checked: CheckedProgram,
     plan: Plan,
@@ -214,27 +244,7 @@ def run_trial(
     plan = replace(plan, params=params_text(params or RunParams()))
     if resume and checkpoint is not None and checkpoint.exists():
         doc = load_trial(checkpoint)
-        saved_plan, wanted = doc["plan"], plan_json(plan)
-        if "params" not in saved_plan:  # saved before plans named their run parameters
-            wanted.pop("params", None)
-        elif not isinstance(saved_plan["params"], dict):
-            raise CblDataError(f"{checkpoint}: plan.params: must be an object of run parameters")
-        elif saved_plan["params"] != wanted["params"]:
-            changed = sorted(k for k in set(saved_plan["params"]) | set(wanted["params"])
-                             if saved_plan["params"].get(k) != wanted["params"].get(k))
-            raise CblDataError(f"{checkpoint}: saved with other run parameters ("
-                               + ", ".join(f"{k} {saved_plan['params'].get(k)!r}, now "
-                                           f"{wanted['params'].get(k)!r}" for k in changed)
-                               + "); remove it or drop --resume")
-        if "plant" in saved_plan and "plant" in wanted and saved_plan["plant"] != wanted["plant"]:
-            raise CblDataError(f"{checkpoint}: saved for another plant ({_plant_text(saved_plan['plant'])}, "
-                               f"not {_plant_text(wanted['plant'])}); remove it or drop --resume")
-        if "plant" not in saved_plan or "plant" not in wanted:  # saved before plans named
-            saved_plan = {k: v for k, v in saved_plan.items() if k != "plant"}  # their plant,
-            wanted.pop("plant", None)  # or resumed by a caller that names none: not compared
-        if saved_plan != wanted:
-            raise CblDataError(f"{checkpoint}: saved for another plan (experiment, seed or "
-                               "episodes differ); remove it or drop --resume")
+        _check_resumable(checkpoint, doc["plan"], plan_json(plan))
         records = [EpisodeRecord(**r) for r in doc["records"]]
         saved = learner_from_policy(checked, doc["policy"], rng)
         learner.table, learner.procedural, learner.memory = saved.table, saved.procedural, saved.memory
