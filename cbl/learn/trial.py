@@ -194,8 +194,6 @@ def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, 
     episodes, the same run parameters and the same plant. A file saved before plans named
     their run parameters or their plant (or a caller that names no plant) is not compared on
     what it lacks."""
-    if not isinstance(saved, dict):
-        raise CblDataError(f"{checkpoint}: plan: must be an object")
     saved, wanted = dict(saved), dict(wanted)
     if "params" not in saved:
         wanted.pop("params", None)
@@ -369,6 +367,8 @@ def load_trial(path: Path) -> dict[str, Any]:
         raise CblDataError(f"{path}: not a CBL trial file (format {TRIAL_FORMAT} v{TRIAL_VERSION})")
     for k in ("plan", "records", "policy", "done"):
         jc.key(doc, k, where)
+    jc.obj(doc["plan"], f"{where}: plan")
+    jc.lst(doc["records"], f"{where}: records")
     fields = set(EpisodeRecord.__dataclass_fields__)
     required = fields - {"restores"}  # (trials saved before restores lack it)
     for i, r in enumerate(doc["records"]):
