@@ -20,5 +20,7 @@ program reach_touch {
     goal (_, _, 1)
     limit 30  # a run that has not touched after 30 actions ends
     learn qlearning(alpha = 0.1, gamma = 0.8, epsilon = 0.2)
-    procedural tree(features = [position, velocity, volume], min_samples_leaf = 4)
+    # pruned as C4.5 prunes: without it the final tree has ~50 cells fitted to stray outcomes,
+    # with it ~6, the volume, velocity and side of Fig. 8 (docs/language.md, Parameters)
+    procedural tree(features = [position, velocity, volume], min_samples_leaf = 4, ccp_alpha = 0.05)
 }

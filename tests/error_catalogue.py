@@ -94,6 +94,9 @@ CATALOGUE: list[tuple[str, str, int, int, tuple[str, ...]]] = [
     ("procedural-param", OK.replace("goal (_, 1)",
                                     "goal (_, 1) procedural tree(features = [volume], "
                                     "max_depth = 0)"), 5, 66, ("max_depth", "positive whole")),
+    ("procedural-pruning", OK.replace("goal (_, 1)",
+                                      "goal (_, 1) procedural tree(features = [volume], "
+                                      "ccp_alpha = -0.1)"), 5, 66, ("ccp_alpha", "number >= 0")),
     # --- 3. CIT/COT ----------------------------------------------------------------------
     ("cit", "program p { actions { reach(q_sat, arm) } learn qlearning() }", 1, 29,
      ("reach takes a feedback signal (a sensor) of type x", "'q_sat' is of type q")),

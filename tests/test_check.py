@@ -119,9 +119,14 @@ def test_learn_defaults_and_experiment_defaults(tmp_path):
     assert e.stages[0].only == ("arm_left", "arm_right", "arm_both", "x_sat")
 
 
-def test_procedural(spec):
+def test_procedural(spec, tmp_path):
     proc = spec.programs["reach_touch"].procedural
     assert proc.kind == "tree" and proc.features == ("position", "velocity", "volume")
+    text = PRELUDE + OK.replace("goal (_, 1)", "goal (_, 1) procedural tree(features = [volume], "
+                                "min_samples_leaf = 4, ccp_alpha = 0.05)")
+    params = check_text(text, "t.cbl", tmp_path).programs["p"].procedural.params
+    assert params == {"min_samples_leaf": 4, "ccp_alpha": 0.05}
+    assert type(params["ccp_alpha"]) is float and type(params["min_samples_leaf"]) is int
 
 
 def test_without_robot_names_are_checked_as_far_as_they_can_be(tmp_path):

@@ -69,6 +69,25 @@ def test_tree_recovers_the_papers_rules(trained):
     assert any("velocity_y" in l for l in lines)
 
 
+def test_pruning_keeps_the_rule_and_drops_the_cells_of_stray_outcomes():
+    """One outcome in ten is recorded wrong (a hand that worked judged failed, or the reverse,
+    as in MuJoCo). Unpruned, the tree grows cells around those outcomes; with ``ccp_alpha``
+    it is Fig. 8's size again (both for the large ball, the side of motion, else the side of
+    the object) and ranks better on contexts it has not seen."""
+    leaves, right = {}, {}
+    for alpha in (0.0, 0.05):
+        p = policy(0, min_samples_leaf=4, ccp_alpha=alpha)
+        flip = np.random.default_rng(100)
+        train(p, REACH, lambda c, b: reach_ok(c, b) != (flip.random() < 0.1), 200, seed=0)
+        leaves[alpha] = sum(1 for k in p.models[REACH.text].tree["left"] if k == -1)
+        right[alpha] = np.mean([reach_ok(c, p.psi(REACH.text, c)) for c in held_out(700, seed=99)])
+    assert leaves[0.05] <= 8 < 3 * leaves[0.05] <= leaves[0.0], leaves
+    assert right[0.05] >= 0.98 and right[0.05] > right[0.0], right
+    saved = ProceduralPolicy.from_json(json.loads(json.dumps(p.to_json())), DEXTER,
+                                       np.random.default_rng(0))
+    assert saved.params["ccp_alpha"] == 0.05 and saved.models[REACH.text].tree == p.models[REACH.text].tree
+
+
 def test_rank_puts_the_right_binding_of_a_composite_first(trained):
     contexts = held_out(350, seed=98)
     assert np.mean([paper_binding_ok(c, trained.rank(TOUCH_REACH.text, c)[0]) for c in contexts]) >= 0.95

@@ -10,7 +10,8 @@ from cbl.lang.problems import Problems, words
 from cbl.lang.scope import Scope
 
 LEARNERS = {"qlearning": ("alpha", "gamma", "epsilon")}
-PROCEDURAL = {"tree": ("features", "max_depth", "min_samples_leaf")}
+PROCEDURAL = {"tree": ("features", "max_depth", "min_samples_leaf", "ccp_alpha")}
+FRACTIONS = frozenset({"ccp_alpha"})  # numbers >= 0; the other parameters are whole numbers >= 1
 
 
 def check_learn(spec: ast.ModelSpec, problems: Problems) -> LearnDef | None:
@@ -41,6 +42,11 @@ def check_procedural(spec: ast.ModelSpec, scope: Scope, problems: Problems
     for arg in _args(spec, PROCEDURAL[kind], problems):
         if arg.name.text == "features":
             features = _features(arg, scope, problems)
+        elif arg.name.text in FRACTIONS:
+            if isinstance(arg.value, ast.Number) and arg.value.value >= 0:
+                params[arg.name.text] = float(arg.value.value)
+            else:
+                problems.add(f"{arg.name.text} is a number >= 0", arg.value.span)
         elif _positive_int(arg.value):
             params[arg.name.text] = int(arg.value.value)  # type: ignore[union-attr]
         else:

@@ -30,6 +30,11 @@ the order is random; after a failure the bindings not yet tried there come next.
 paper's "cycle-through": the interpreter tries the next binding in rank order when one does not
 make the declared transition, and records every outcome.
 
+``ccp_alpha`` (a program's ``procedural tree(..., ccp_alpha = A)``) prunes the fitted tree by
+minimal cost-complexity, as C4.5 prunes its trees: outcomes that the predicates misjudge (a
+hand that worked recorded as failed) otherwise grow cells of their own, and a REACHTOUCH tree
+learned in MuJoCo had ~50 cells where Fig. 8 has 5.
+
 ``record`` counts an outcome at once (one walk down each tree); the trees themselves refit only
 on ``fit()`` (call it once per episode), and only when new outcomes arrived. sklearn is imported
 only there: a policy loaded from JSON ranks and describes itself with :mod:`cbl.learn.tree_json`.
@@ -60,6 +65,7 @@ TREE_PARAMS: dict[str, tuple[type, float]] = {
     "min_samples_split": (int, 2),
     "max_leaf_nodes": (int, 2),
     "min_impurity_decrease": (float, 0.0),
+    "ccp_alpha": (float, 0.0),  # minimal cost-complexity pruning, as C4.5 prunes (0: none)
 }
 
 
