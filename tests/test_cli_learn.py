@@ -83,6 +83,20 @@ def test_a_resume_that_fails_leaves_the_earlier_results_as_they_were(tmp_path):
     assert {f: (out / f).read_bytes() for f in before} == before
 
 
+def test_a_resume_after_an_edit_of_an_imported_file_is_refused(tmp_path):
+    """The trials name the files the program imports by hash, as they name the program's own:
+    an edit of an imported file between a run and its --resume fails each trial with one line."""
+    (tmp_path / "lib.cbl").write_text(PROGRAM.read_text())
+    root = tmp_path / "root.cbl"
+    root.write_text('import "lib.cbl"\n')
+    args = [sys.executable, "-m", "cbl.cli", "learn", str(root), "--experiment", "planar_staged",
+            "--trials", "1", "--plant", "planar", "--out", str(tmp_path / "o")]
+    assert subprocess.run(args, capture_output=True, text=True, timeout=600).returncode == 0
+    (tmp_path / "lib.cbl").write_text(PROGRAM.read_text() + "# an edit\n")
+    again = subprocess.run(args + ["--resume"], capture_output=True, text=True, timeout=600)
+    assert again.returncode == 1 and "a file it imports changed" in again.stderr, again.stderr
+
+
 def test_a_bad_physics_rate_is_one_line_before_any_trial(tmp_path):
     out = _learn("--physics-hz", "200", "--out", tmp_path / "o")
     assert out.returncode == 2 and "--physics-hz is MuJoCo's physics rate; --plant planar has none" \

@@ -181,3 +181,37 @@ def test_episode_records_count_restores_and_older_records_without_the_count_load
     save_trial(ck, doc)
     with pytest.raises(CblDataError, match=r"records\[0\] is not an episode record"):
         load_trial(ck)
+
+
+def test_a_resume_goes_on_only_with_the_program_it_was_saved_by(tmp_path):
+    """The saved progress names the program's file and the files it imports by hash: after an
+    edit of either, --resume is one line naming what changed, not a run that mixes two
+    programs' episodes. Progress saved before the hashes were recorded still resumes."""
+    (tmp_path / "lib.cbl").write_text(PROGRAM.read_text())
+    root = tmp_path / "root.cbl"
+    root.write_text('import "lib.cbl"\n')
+    progress = tmp_path / "p.json"
+    args = ["run", str(root), "--program", "learn_reach_touch", "--scene", "front", "--plant",
+            "planar", "--seed", "5", "--no-record", "--progress", str(progress)]
+
+    def run(*more: str) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-m", "cbl.cli", *args, *more], cwd=tmp_path,
+                              capture_output=True, text=True, timeout=300)
+
+    assert run("--episodes", "2").returncode == 0
+    plan = json.loads(progress.read_text())["plan"]
+    assert plan["file_hash"].startswith("sha256:") and plan["imports_hash"].startswith("sha256:")
+    for edited, why in ((tmp_path / "lib.cbl", "a file it imports changed"),
+                        (root, "the program's file changed")):
+        text = edited.read_text()
+        edited.write_text(text + "# an edit\n")
+        out = run("--episodes", "2", "--resume")
+        assert out.returncode == 1 and why in out.stderr and "Traceback" not in out.stderr, out.stderr
+        edited.write_text(text)
+    doc = json.loads(progress.read_text())
+    del doc["plan"]["imports_hash"]
+    doc["plan"]["file_hash"] = ""  # as cbl run saved it before session 14
+    progress.write_text(json.dumps(doc))
+    out = run("--episodes", "2", "--resume")
+    assert out.returncode == 0, out.stderr
+    assert len(json.loads(progress.read_text())["records"]) == 2

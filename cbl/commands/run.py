@@ -60,8 +60,14 @@ def run(args: argparse.Namespace) -> int:
     if checked.robot is None:
         raise CblUsageError(f"{args.file} names no robot: nothing to run it on")
     plan, name = _plan(checked, args)
-    from cbl.learn.store import load_policy, save_policy
-    from cbl.learn.trial import learner_from_policy, new_learner, run_trial
+    from dataclasses import replace
+
+    from cbl.learn.store import load_policy, save_policy, source_hash
+    from cbl.learn.trial import imports_hash, learner_from_policy, new_learner, run_trial
+
+    # the program's files, so that --resume goes on only with the program it was saved by
+    plan = replace(plan, file_hash=source_hash(Path(args.file).read_bytes()),
+                   imports=imports_hash(checked))
     from cbl.plants import make_plant, run_params
 
     import numpy as np
@@ -73,8 +79,6 @@ def run(args: argparse.Namespace) -> int:
         raise CblUsageError(f"--policy is for program '{learner.program.name}', not '{plan.program}'")
     plant = make_plant(args.plant, checked.robot, **options)
     params = run_params(args.plant, checked.robot)
-    from dataclasses import replace
-
     plan = replace(plan, plant=(("kind", args.plant), *sorted(options.items())))
     observers = []
     recorder = _recorder(args, checked, plan.program, plant, name, learner)

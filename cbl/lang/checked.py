@@ -201,3 +201,6 @@ class CheckedProgram:
     potentials: Mapping[str, PotentialDef]
     programs: Mapping[str, ProgramDef]
     experiments: Mapping[str, ExperimentDef]
+    # the text of every file read, (name, text), the root first, then its imports as they
+    # were loaded: what a saved trial compares to resume only the program it was learned for
+    sources: tuple[tuple[str, str], ...] = ()

@@ -8,6 +8,7 @@ its file's text, so it renders with a caret.
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from pathlib import Path
 
 from cbl.errors import CblError, CblResourceError, CblSyntaxError, CblTypeError, ErrorList, Span
@@ -97,7 +98,7 @@ class _Loader:
                 if e.source is None and e.span is not None:
                     e.source = self.sources.get(e.span.file)
             raise ErrorList(self.errors)
-        return checked
+        return replace(checked, sources=tuple(self.sources.items()))
 
     def _robot(self) -> Robot | None:
         """The one robot the files name; the root's name wins when they disagree."""

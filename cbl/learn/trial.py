@@ -25,7 +25,7 @@ from cbl.learn.binder import ProceduralBinder
 from cbl.learn.declarative import QPolicy, new_table, starting_policy
 from cbl.learn.procedural import ProceduralPolicy
 from cbl.learn.qlearning import QTable
-from cbl.learn.store import make_policy, validate_policy, write_atomic
+from cbl.learn.store import make_policy, source_hash, validate_policy, write_atomic
 from cbl.runtime.binding import CyclingBinder
 from cbl.runtime.interpreter import Interpreter
 from cbl.runtime.observer import Observer
@@ -55,6 +55,10 @@ class Plan:
     # the run parameters (tick budgets, gain, restores, ...) as canonical JSON text: a resumed
     # trial must go on with the same ones (empty: not recorded, as before session 13)
     params: str = ""
+    # the hash of the files the program imports (``imports_hash``): a resumed trial must go on
+    # with the same ones, as with the program's own file (``file_hash``); empty: no imports,
+    # or not recorded (before session 14)
+    imports: str = ""
 
     @property
     def episodes(self) -> int:
@@ -212,7 +216,18 @@ def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, 
     if "plant" not in saved or "plant" not in wanted:
         saved.pop("plant", None)
         wanted.pop("plant", None)
+    if "imports_hash" not in saved:  # saved before plans named the imports' hash
+        wanted.pop("imports_hash", None)
+    if not saved.get("file_hash"):  # (cbl run's progress files named no hash before session 14)
+        wanted.pop("file_hash", None)
+        saved.pop("file_hash", None)
     if saved != wanted:
+        changed = {k for k in set(saved) | set(wanted) if saved.get(k) != wanted.get(k)}
+        if changed <= {"file_hash", "imports_hash"}:
+            files = " and ".join(("the program's file" if k == "file_hash" else "a file it imports")
+                                 for k in sorted(changed))
+            raise CblDataError(f"{checkpoint}: saved for another version of the program ({files} "
+                               "changed since); remove it or drop --resume")
         raise CblDataError(f"{checkpoint}: saved for another plan (experiment, seed or "
                            "episodes differ); remove it or drop --resume")
 
@@ -322,7 +337,16 @@ def plan_json(plan: Plan) -> dict[str, Any]:
         out["plant"] = dict(plan.plant)
     if plan.params:
         out["params"] = json.loads(plan.params)
+    if plan.imports:
+        out["imports_hash"] = plan.imports
     return out
+
+
+def imports_hash(checked: CheckedProgram) -> str:
+    """``sha256:HEX`` of the text of every file the program imports, in load order; empty when
+    it imports none."""
+    texts = [text for _, text in checked.sources[1:]]
+    return source_hash("\0".join(texts)) if texts else ""
 
 
 def params_text(params: RunParams) -> str:
