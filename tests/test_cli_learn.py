@@ -17,7 +17,7 @@ def test_learn_writes_curves_summary_figures_and_policy(tmp_path):
     assert out.returncode == 0, out.stderr
     o = tmp_path / "o"
     for f in ("curves.csv", "figure.png", "summary.json", "policy.json", "policy.txt",
-              "policy.dot", "policy.png"):
+              "policy.dot", "policy.png", "planar_staged/tree.txt", "planar_staged/tree.png"):
         assert (o / f).stat().st_size > 0, f
     lines = (o / "curves.csv").read_text().splitlines()
     assert lines[0] == "condition,episode,mean,spread,trials" and len(lines) == 1 + 10

@@ -148,8 +148,91 @@ def _depths(edges: Sequence[tuple[str, str, str]]) -> dict[str, int]:
 # --- the procedural tree --------------------------------------------------------------------
 
 
-def plot_tree_text(text: str, path: Path, title: str) -> None:
-    """The procedural tree drawn as its indented decision list in a figure (Fig. 8 style)."""
+MAX_DRAWN_LEAVES = 24  # a wider tree is drawn as its text: boxes that small cannot be read
+
+
+def plot_trees(trees: Sequence[tuple[str, Any, Any, Sequence[str]]], path: Path, title: str,
+               text: str) -> None:
+    """Each objective's tree drawn as Fig. 8 draws it: a box per test (the context column),
+    its two branches labelled with the condition, a rounded box per leaf with the binding psi
+    chooses there, its estimated Pr(success) and the outcomes counted. ``trees``: (objective,
+    view or None, encoder, labels) per objective (:meth:`ProceduralPolicy.view`). A tree of
+    more than ``MAX_DRAWN_LEAVES`` cells, or a policy with no objective yet, is drawn as
+    ``text``, its indented form."""
+    from cbl.learn.tree_view import ViewLeaf, leaf_text
+
+    plt = _plt()
+    widths = [max(1, _leaves(v)) for _, v, _, _ in trees]
+    if not trees or max(widths) > MAX_DRAWN_LEAVES:
+        _plot_text(text, path, title)
+        return
+    depths = [_depth(v) for _, v, _, _ in trees]
+    fig, axes = plt.subplots(len(trees), 1, squeeze=False, dpi=120,
+                             figsize=(max(6.0, 2.9 * max(widths, default=1)),
+                                      sum(1.25 * d + 1.3 for d in depths) + 0.4))
+    for ax, (name, view, encoder, labels), depth in zip(axes[:, 0], trees, depths):
+        ax.axis("off")
+        ax.set_title(name, fontsize=10, loc="left")
+        if view is None:
+            ax.text(0.5, 0.5, "no tree fitted yet: every context is one cell", ha="center",
+                    va="center", fontsize=8, transform=ax.transAxes)
+            continue
+        places: list[tuple[Any, float, int]] = []
+        _place(view, 0, [0.0], places)
+        xy = {id(node): (x, -d) for node, x, d in places}
+        for node, x, d in places:
+            if isinstance(node, ViewLeaf):
+                name_, _, rest = leaf_text(node, labels).rpartition(" (")
+                ax.text(x, -d, f"{name_}\n({rest}", ha="center", va="center", fontsize=7,
+                        bbox=dict(boxstyle="round", fc="#e9f6e9", ec="#363"))
+                continue
+            le, gt = encoder.split_text(node.column, node.threshold)
+            column = encoder.columns[node.column]
+            for child, cond in ((node.left, le), (node.right, gt)):
+                cx, cy = xy[id(child)]
+                ax.annotate("", xy=(cx, cy + 0.22), xytext=(x, -d - 0.22),
+                            arrowprops=dict(arrowstyle="->", lw=1.0, color="#444"))
+                branch = cond[len(column):].strip() if cond.startswith(column) else cond
+                ax.text((x + cx) / 2, (-d + cy) / 2, branch, ha="center", va="center", fontsize=7,
+                        bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none"))
+            ax.text(x, -d, column, ha="center", va="center", fontsize=8, family="monospace",
+                    bbox=dict(boxstyle="square", fc="#eef3ff", ec="#335"))
+        n = _leaves(view)
+        ax.set_xlim(-0.7, n - 0.3)
+        ax.set_ylim(-depth - 0.5, 0.5)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _place(node: Any, depth: int, next_x: list[float], out: list[tuple[Any, float, int]]) -> float:
+    """Leaves left to right one unit apart, each test above the middle of its children."""
+    from cbl.learn.tree_view import ViewLeaf
+
+    if isinstance(node, ViewLeaf):
+        x = next_x[0]
+        next_x[0] += 1.0
+    else:
+        x = (_place(node.left, depth + 1, next_x, out) + _place(node.right, depth + 1, next_x, out)) / 2
+    out.append((node, x, depth))
+    return x
+
+
+def _leaves(node: Any) -> int:
+    if node is None:
+        return 0
+    return 1 if not hasattr(node, "left") else _leaves(node.left) + _leaves(node.right)
+
+
+def _depth(node: Any) -> int:
+    if node is None or not hasattr(node, "left"):
+        return 0
+    return 1 + max(_depth(node.left), _depth(node.right))
+
+
+def _plot_text(text: str, path: Path, title: str) -> None:
+    """Indented text in a figure."""
     plt = _plt()
     lines = text.splitlines() or ["(empty)"]
     fig, ax = plt.subplots(figsize=(max(6, 0.11 * max(len(s) for s in lines)), 0.3 * len(lines) + 1),

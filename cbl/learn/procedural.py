@@ -54,7 +54,7 @@ from cbl.learn.bindings import ActionChoices, ActionLike, Binding
 from cbl.learn.features import Context, FeatureEncoder
 from cbl.learn.success import laplace
 from cbl.learn.tree_json import CompiledTree, compile_tree, export_tree
-from cbl.learn.tree_view import ViewLeaf, policy_view, render
+from cbl.learn.tree_view import ViewLeaf, ViewNode, policy_view, render
 from cbl.robot import Robot
 from cbl.runtime.binding import mounts_agree
 
@@ -259,6 +259,14 @@ class ProceduralPolicy:
                               _leaf_summary(m, 0, labels)])
         return "\n".join([head, *render(policy_view(m.compiled, lambda leaf: _label(m, leaf)),
                                         self.encoder, labels, "  ")])
+
+    def view(self, action_key: str) -> tuple[ViewNode | None, tuple[str, ...]]:
+        """psi for this action as the tree a drawing shows (agreeing siblings merged; None
+        before any tree is fitted), with the bindings' labels."""
+        m = self._model(action_key)
+        if m.compiled is None:
+            return None, m.choices.labels
+        return policy_view(m.compiled, lambda leaf: _label(m, leaf)), m.choices.labels
 
     def to_json(self) -> dict[str, Any]:
         """Every outcome and every fitted tree as plain JSON data."""

@@ -92,21 +92,27 @@ def _policy_outputs(checked: CheckedProgram, condition: str, doc: dict[str, Any]
     (folder / "policy.dot").write_text(figures.policy_dot(edges, prog.name), encoding="utf-8")
     figures.plot_policy_graph(edges, folder / "policy.png", f"{prog.name}: greedy policy ({condition})")
     out = [folder / "policy.json", folder / "policy.txt", folder / "policy.dot", folder / "policy.png"]
-    tree = tree_text(checked, policy)
-    if tree is not None:
+    proc = _procedural(checked, policy)
+    if proc is not None:
+        tree = "\n\n".join(proc.describe(k) for k in proc.models)
         (folder / "tree.txt").write_text(tree + "\n", encoding="utf-8")
-        figures.plot_tree_text(tree, folder / "tree.png", f"{prog.name}: procedural policy psi")
+        figures.plot_trees([(k, *_view(proc, k)) for k in proc.models], folder / "tree.png",
+                           f"{prog.name}: procedural policy psi", tree)
         out += [folder / "tree.txt", folder / "tree.png"]
     return out
 
 
-def tree_text(checked: CheckedProgram, policy: dict[str, Any]) -> str | None:
+def _view(proc: Any, key: str) -> tuple[Any, Any, tuple[str, ...]]:
+    view, labels = proc.view(key)
+    return view, proc.encoder, labels
+
+
+def _procedural(checked: CheckedProgram, policy: dict[str, Any]) -> Any:
     if not policy.get("procedural") or checked.robot is None:
         return None
     from cbl.learn.procedural import ProceduralPolicy
 
-    proc = ProceduralPolicy.from_json(policy["procedural"], checked.robot, np.random.default_rng(0))
-    return "\n\n".join(proc.describe(k) for k in proc.models)
+    return ProceduralPolicy.from_json(policy["procedural"], checked.robot, np.random.default_rng(0))
 
 
 def _reference_optima(path: str) -> dict[str, dict[str, float]]:
