@@ -52,6 +52,22 @@ def test_summary_counts_episodes_to_90_percent_over_a_full_window():
     assert s["episodes_to_90_percent"] == 18  # 0.72 = 0.9 x 0.8 first reached at episode 18
     assert s["final_mean"] == pytest.approx(1.0) and s["trials"] == 1
     assert episodes_to(c, 2.0) is None
+    assert s["plateau"] == pytest.approx(1.0)  # the last quarter: episodes 30-40
+    assert s["episodes_to_90_percent_of_plateau"] == 19  # 0.9 first reached at episode 19
+
+
+def test_the_recovery_after_a_switch_is_measured_against_the_plateau_too():
+    """A staged curve that tops out at 2/3 never reaches 90 % of 0.8 (the epsilon-greedy
+    optimum) after its switch, so the recovery reads against its own plateau as well."""
+    stage1 = [("a", 1, 2)] * 12  # 1.0
+    stage2 = [("b", 1, 2)] + [("b", 0, 5)] * 3 + [("b", 1, 3)] * 24  # 1.0, 0 (the dip), then 2/3
+    c = curve_of("x", [doc(stage1 + stage2, ((12, ("a",)), (28, ("b",))))], epsilon=0.2)
+    s = summary_of(c, window=10)
+    assert s["plateau"] == pytest.approx(2 / 3)  # the last quarter: episodes 30-40
+    after = s["after_switch"][0]
+    assert after["switch"] == 12 and after["episodes_to_within_10_percent"] is None
+    # the trailing mean over 5 episodes first reaches 0.6 at episode 20, 9 after the switch
+    assert after["episodes_to_within_10_percent_of_plateau"] == 9
 
 
 def test_the_greedy_policies_are_summarised_per_scene_against_the_optimum():

@@ -122,22 +122,39 @@ def episodes_to(curve: Curve, level: float, start: int = 0, window: int = 10) ->
     return int(hits[0]) + window if len(hits) else None
 
 
+def own_plateau(curve: Curve) -> float | None:
+    """The condition's own plateau: the mean over its last quarter of episodes (at least 10;
+    episodes 150-200 of a 200-episode run)."""
+    n = len(curve.mean)
+    if n < 10:
+        return None
+    return float(np.mean(curve.mean[-max(10, n // 4):]))
+
+
 def summary_of(curve: Curve, window: int = 10) -> dict[str, Any]:
     """Per condition: trials, episodes, episodes to 90 % of the epsilon-greedy optimum
-    (1 - epsilon), the final mean, and for staged runs the recovery after each switch."""
-    plateau = 1.0 - curve.epsilon
+    (1 - epsilon) and of the condition's own plateau (:func:`own_plateau`), the final mean,
+    and for staged runs the recovery after each switch, against both."""
+    optimum = 1.0 - curve.epsilon
+    plateau = own_plateau(curve)
     out: dict[str, Any] = {
         "trials": curve.trials,
         "episodes": int(len(curve.mean)),
-        "epsilon_greedy_optimum": plateau,
-        "episodes_to_90_percent": episodes_to(curve, 0.9 * plateau, 0, window),
+        "epsilon_greedy_optimum": optimum,
+        "episodes_to_90_percent": episodes_to(curve, 0.9 * optimum, 0, window),
+        "plateau": plateau,
+        "episodes_to_90_percent_of_plateau":
+            None if plateau is None else episodes_to(curve, 0.9 * plateau, 0, window),
         "final_mean": float(np.mean(curve.mean[-window:])) if len(curve.mean) else None,
         "optimum_per_scene": curve.optimum,
     }
     recov = []
     for s in curve.switches:
-        recov.append({"switch": s, "episodes_to_within_10_percent":
-                      episodes_to(curve, 0.9 * plateau, s, window=min(window, 5))})
+        w = min(window, 5)
+        recov.append({"switch": s,
+                      "episodes_to_within_10_percent": episodes_to(curve, 0.9 * optimum, s, window=w),
+                      "episodes_to_within_10_percent_of_plateau":
+                          None if plateau is None else episodes_to(curve, 0.9 * plateau, s, window=w)})
     if recov:
         out["after_switch"] = recov
     return out
