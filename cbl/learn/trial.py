@@ -195,9 +195,10 @@ def reseed(interp: Interpreter, learner: Learner, plan: Plan, episode: int) -> N
 
 def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, Any]) -> None:
     """A checkpoint resumes only the plan it was saved for: the same experiment, seed and
-    episodes, the same run parameters and the same plant. A file saved before plans named
-    their run parameters or their plant (or a caller that names no plant) is not compared on
-    what it lacks."""
+    episodes, the same run parameters, the same plant, and the same program (its file's hash
+    and its imports'). A file saved before plans named their run parameters, their plant, the
+    imports' hash or (cbl run's) the file's hash, or a caller that names no plant, is not
+    compared on what it lacks."""
     saved, wanted = dict(saved), dict(wanted)
     if "params" not in saved:
         wanted.pop("params", None)
