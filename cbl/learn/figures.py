@@ -168,9 +168,9 @@ def plot_trees(trees: Sequence[tuple[str, Any, Any, Sequence[str]]], path: Path,
         return
     depths = [_depth(v) for _, v, _, _ in trees]
     fig, axes = plt.subplots(len(trees), 1, squeeze=False, dpi=120,
-                             figsize=(max(6.0, 2.9 * max(widths, default=1)),
+                             figsize=(max(6.0, 2.9 * max(widths)),
                                       sum(1.25 * d + 1.3 for d in depths) + 0.4))
-    for ax, (name, view, encoder, labels), depth in zip(axes[:, 0], trees, depths):
+    for ax, (name, view, encoder, labels), depth, n in zip(axes[:, 0], trees, depths, widths):
         ax.axis("off")
         ax.set_title(name, fontsize=10, loc="left")
         if view is None:
@@ -197,7 +197,6 @@ def plot_trees(trees: Sequence[tuple[str, Any, Any, Sequence[str]]], path: Path,
                         bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none"))
             ax.text(x, -d, column, ha="center", va="center", fontsize=8, family="monospace",
                     bbox=dict(boxstyle="square", fc="#eef3ff", ec="#335"))
-        n = _leaves(view)
         ax.set_xlim(-0.7, n - 0.3)
         ax.set_ylim(-depth - 0.5, 0.5)
     fig.suptitle(title)
@@ -220,15 +219,18 @@ def _place(node: Any, depth: int, next_x: list[float], out: list[tuple[Any, floa
 
 
 def _leaves(node: Any) -> int:
+    """Cells of a view (0: no tree)."""
+    from cbl.learn.tree_view import ViewSplit
+
     if node is None:
         return 0
-    return 1 if not hasattr(node, "left") else _leaves(node.left) + _leaves(node.right)
+    return _leaves(node.left) + _leaves(node.right) if isinstance(node, ViewSplit) else 1
 
 
 def _depth(node: Any) -> int:
-    if node is None or not hasattr(node, "left"):
-        return 0
-    return 1 + max(_depth(node.left), _depth(node.right))
+    from cbl.learn.tree_view import ViewSplit
+
+    return 1 + max(_depth(node.left), _depth(node.right)) if isinstance(node, ViewSplit) else 0
 
 
 def _plot_text(text: str, path: Path, title: str) -> None:
