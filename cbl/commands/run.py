@@ -62,12 +62,10 @@ def run(args: argparse.Namespace) -> int:
     plan, name = _plan(checked, args)
     from dataclasses import replace
 
-    from cbl.learn.store import load_policy, save_policy, source_hash
-    from cbl.learn.trial import imports_hash, learner_from_policy, new_learner, run_trial
+    from cbl.learn.store import load_policy, save_policy
+    from cbl.learn.trial import learner_from_policy, new_learner, run_trial, with_program
 
-    # the program's files, so that --resume goes on only with the program it was saved by
-    plan = replace(plan, file_hash=source_hash(Path(args.file).read_bytes()),
-                   imports=imports_hash(checked))
+    plan = with_program(plan, args.file, checked)  # --resume goes on only with this program
     from cbl.plants import make_plant, run_params
 
     import numpy as np

@@ -38,15 +38,13 @@ def trial_path(out: Path, condition: str, trial: int) -> Path:
 def run_job(job: TrialJob) -> dict[str, Any]:
     """Run one trial in this process (the worker entry point)."""
     from cbl.lang.load import load_program
-    from cbl.learn.store import source_hash
-    from cbl.learn.trial import imports_hash, plan_of, run_trial
+    from cbl.learn.trial import plan_of, run_trial, with_program
     from cbl.plants import make_plant, run_params
 
     checked = load_program(job.file)
     exp = checked.experiments[job.experiment]
-    plan = plan_of(exp, seed=job.seed, trial=job.trial,
-                   file_hash=source_hash(Path(job.file).read_bytes()), episodes=job.episodes)
-    plan = replace(plan, imports=imports_hash(checked))
+    plan = with_program(plan_of(exp, seed=job.seed, trial=job.trial, episodes=job.episodes),
+                        job.file, checked)
     if job.explore_after is not None:
         plan = replace(plan, explore_after=job.explore_after)
     plan = replace(plan, plant=(("kind", job.plant), *job.plant_options))

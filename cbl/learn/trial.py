@@ -350,6 +350,12 @@ def imports_hash(checked: CheckedProgram) -> str:
     return source_hash("\0".join(texts)) if texts else ""
 
 
+def with_program(plan: Plan, path: str | Path, checked: CheckedProgram) -> Plan:
+    """``plan`` naming the program it runs: its file's hash and its imports' (what a resume
+    compares, :func:`_check_resumable`)."""
+    return replace(plan, file_hash=source_hash(Path(path).read_bytes()), imports=imports_hash(checked))
+
+
 def params_text(params: RunParams) -> str:
     """The run parameters as canonical JSON text (what a plan records)."""
     return json.dumps(asdict(params), sort_keys=True, allow_nan=False, default=str)
