@@ -127,6 +127,18 @@ def load_robot(directory: str | Path) -> Robot:
     return _Reader(f).robot(raw, d)
 
 
+def description_files(robot: Robot, plant: str | None = None) -> list[Path]:
+    """The files that describe ``robot`` to ``plant``: its ``robot.toml``, then the model file
+    that plant's table names (``[mujoco] model = "dexter.xml"``), where there is one. Files an
+    MJCF model includes or loads (meshes, textures) are not followed."""
+    files = [robot.path / DESCRIPTION_FILE]
+    table = robot.plant.get(plant) if plant is not None else None
+    model = table.get("model") if isinstance(table, Mapping) else None
+    if isinstance(model, str) and (robot.path / model).is_file():
+        files.append(robot.path / model)
+    return files
+
+
 def find_robot(name: str, near: str | Path | None = None) -> Path | None:
     """The folder of robot ``name``: ``robots/NAME`` beside ``near`` (a program's folder, and
     its parents), then the robots installed with CBL."""

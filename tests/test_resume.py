@@ -215,3 +215,60 @@ def test_a_resume_goes_on_only_with_the_program_it_was_saved_by(tmp_path):
     out = run("--episodes", "2", "--resume")
     assert out.returncode == 0, out.stderr
     assert len(json.loads(progress.read_text())["records"]) == 2
+
+
+def test_a_resume_goes_on_only_with_the_robot_description_it_was_saved_with(tmp_path):
+    """The saved progress names the robot's description by hash: after an edit of robot.toml
+    (a scene's ranges, a resource), --resume is one line naming it, not a run that mixes
+    episodes of two robots. Progress saved before the hash was recorded still resumes."""
+    import shutil
+
+    root = Path(__file__).resolve().parents[1]
+    shutil.copytree(root / "robots" / "planar", tmp_path / "robots" / "planar")
+    program = tmp_path / "planar.cbl"
+    program.write_text(PROGRAM.read_text())
+    progress = tmp_path / "p.json"
+    args = ["run", str(program), "--program", "learn_reach_touch", "--scene", "front", "--plant",
+            "planar", "--seed", "5", "--episodes", "2", "--no-record", "--progress", str(progress)]
+
+    def run(*more: str) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-m", "cbl.cli", *args, *more], cwd=tmp_path,
+                              capture_output=True, text=True, timeout=300)
+
+    assert run().returncode == 0
+    assert json.loads(progress.read_text())["plan"]["robot_hash"].startswith("sha256:")
+    toml = tmp_path / "robots" / "planar" / "robot.toml"
+    text = toml.read_text()
+    toml.write_text(text + "# an edit\n")
+    out = run("--resume")
+    assert out.returncode == 1 and "another version of the robot description" in out.stderr
+    assert "Traceback" not in out.stderr and out.stderr.count("error:") == 1, out.stderr
+    toml.write_text(text)
+    assert run("--resume").returncode == 0
+    doc = json.loads(progress.read_text())
+    del doc["plan"]["robot_hash"]  # as saved before session 15
+    progress.write_text(json.dumps(doc))
+    toml.write_text(text + "# an edit\n")
+    assert run("--resume").returncode == 0
+
+
+def test_the_robot_hash_covers_the_model_file_of_the_plant_that_reads_it(tmp_path):
+    """For MuJoCo the robot's description is robot.toml and the MJCF file it names; the
+    kinematic plant reads robot.toml alone, so an edit of dexter.xml leaves its hash as it was."""
+    import shutil
+
+    from cbl.learn.trial import robot_hash
+    from cbl.robot import description_files, load_robot
+
+    root = Path(__file__).resolve().parents[1]
+    d = tmp_path / "dexter"
+    shutil.copytree(root / "robots" / "dexter", d)
+    robot = load_robot(d)
+    assert [f.name for f in description_files(robot, "mujoco")] == ["robot.toml", "dexter.xml"]
+    assert [f.name for f in description_files(robot, "kinematic")] == ["robot.toml"]
+    before = {k: robot_hash(robot, k) for k in ("mujoco", "kinematic")}
+    (d / "dexter.xml").write_text((d / "dexter.xml").read_text() + "<!-- an edit -->\n")
+    assert robot_hash(robot, "mujoco") != before["mujoco"]
+    assert robot_hash(robot, "kinematic") == before["kinematic"]
+    (d / "robot.toml").write_text((d / "robot.toml").read_text() + "# an edit\n")
+    assert robot_hash(robot, "kinematic") != before["kinematic"]

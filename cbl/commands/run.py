@@ -60,10 +60,9 @@ def run(args: argparse.Namespace) -> int:
     if checked.robot is None:
         raise CblUsageError(f"{args.file} names no robot: nothing to run it on")
     plan, name = _plan(checked, args)
-    from dataclasses import replace
 
     from cbl.learn.store import load_policy, save_policy
-    from cbl.learn.trial import learner_from_policy, new_learner, run_trial, with_program
+    from cbl.learn.trial import learner_from_policy, new_learner, on_plant, run_trial, with_program
 
     plan = with_program(plan, args.file, checked)  # --resume goes on only with this program
     from cbl.plants import make_plant, run_params
@@ -77,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
         raise CblUsageError(f"--policy is for program '{learner.program.name}', not '{plan.program}'")
     plant = make_plant(args.plant, checked.robot, **options)
     params = run_params(args.plant, checked.robot)
-    plan = replace(plan, plant=(("kind", args.plant), *sorted(options.items())))
+    plan = on_plant(plan, checked.robot, args.plant, sorted(options.items()))
     observers = []
     recorder = _recorder(args, checked, plan.program, plant, name, learner)
     if recorder is not None:

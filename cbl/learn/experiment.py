@@ -38,7 +38,7 @@ def trial_path(out: Path, condition: str, trial: int) -> Path:
 def run_job(job: TrialJob) -> dict[str, Any]:
     """Run one trial in this process (the worker entry point)."""
     from cbl.lang.load import load_program
-    from cbl.learn.trial import plan_of, run_trial, with_program
+    from cbl.learn.trial import on_plant, plan_of, run_trial, with_program
     from cbl.plants import make_plant, run_params
 
     checked = load_program(job.file)
@@ -47,8 +47,8 @@ def run_job(job: TrialJob) -> dict[str, Any]:
                         job.file, checked)
     if job.explore_after is not None:
         plan = replace(plan, explore_after=job.explore_after)
-    plan = replace(plan, plant=(("kind", job.plant), *job.plant_options))
     assert checked.robot is not None
+    plan = on_plant(plan, checked.robot, job.plant, job.plant_options)
     plant = make_plant(job.plant, checked.robot, **dict(job.plant_options))
     params = job.params or run_params(job.plant, checked.robot)
     return run_trial(checked, plan, plant, checkpoint=Path(job.checkpoint), resume=job.resume,

@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from cbl.learn.declarative import QPolicy, new_table, starting_policy
 from cbl.learn.procedural import ProceduralPolicy
 from cbl.learn.qlearning import QTable
 from cbl.learn.store import make_policy, source_hash, validate_policy, write_atomic
+from cbl.robot import Robot, description_files
 from cbl.runtime.binding import CyclingBinder
 from cbl.runtime.interpreter import Interpreter
 from cbl.runtime.observer import Observer
@@ -59,6 +60,10 @@ class Plan:
     # with the same ones, as with the program's own file (``file_hash``); empty: no imports,
     # or not recorded (before session 14)
     imports: str = ""
+    # the hash of the robot's description as the plant reads it (``robot_hash``: robot.toml
+    # and the plant's model file): a resumed trial must go on with the same scenes, resources
+    # and model; empty: not recorded (before session 15)
+    robot: str = ""
 
     @property
     def episodes(self) -> int:
@@ -196,9 +201,9 @@ def reseed(interp: Interpreter, learner: Learner, plan: Plan, episode: int) -> N
 def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, Any]) -> None:
     """A checkpoint resumes only the plan it was saved for: the same experiment, seed and
     episodes, the same run parameters, the same plant, and the same program (its file's hash
-    and its imports'). A file saved before plans named their run parameters, their plant, the
-    imports' hash or (cbl run's) the file's hash, or a caller that names no plant, is not
-    compared on what it lacks."""
+    and its imports'), on the same robot description (its files' hash). A file saved before
+    plans named their run parameters, their plant, the imports' or the robot's hash or (cbl
+    run's) the file's hash, or a caller that names no plant, is not compared on what it lacks."""
     saved, wanted = dict(saved), dict(wanted)
     if "params" not in saved:
         wanted.pop("params", None)
@@ -219,6 +224,8 @@ def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, 
         wanted.pop("plant", None)
     if "imports_hash" not in saved:  # saved before plans named the imports' hash
         wanted.pop("imports_hash", None)
+    if "robot_hash" not in saved:  # saved before plans named the robot's
+        wanted.pop("robot_hash", None)
     if not saved.get("file_hash"):  # (cbl run's progress files named no hash before session 14)
         wanted.pop("file_hash", None)
         saved.pop("file_hash", None)
@@ -229,6 +236,10 @@ def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, 
                                  for k in sorted(changed))
             raise CblDataError(f"{checkpoint}: saved for another version of the program ({files} "
                                "changed since); remove it or drop --resume")
+        if changed == {"robot_hash"}:
+            raise CblDataError(f"{checkpoint}: saved for another version of the robot description "
+                               "(its robot.toml or the plant's model file changed since); remove it "
+                               "or drop --resume")
         raise CblDataError(f"{checkpoint}: saved for another plan (experiment, seed or "
                            "episodes differ); remove it or drop --resume")
 
@@ -340,6 +351,8 @@ def plan_json(plan: Plan) -> dict[str, Any]:
         out["params"] = json.loads(plan.params)
     if plan.imports:
         out["imports_hash"] = plan.imports
+    if plan.robot:
+        out["robot_hash"] = plan.robot
     return out
 
 
@@ -354,6 +367,19 @@ def with_program(plan: Plan, path: str | Path, checked: CheckedProgram) -> Plan:
     """``plan`` naming the program it runs: its file's hash and its imports' (what a resume
     compares, :func:`_check_resumable`)."""
     return replace(plan, file_hash=source_hash(Path(path).read_bytes()), imports=imports_hash(checked))
+
+
+def robot_hash(robot: Robot, plant: str) -> str:
+    """``sha256:HEX`` of the files that describe ``robot`` to ``plant`` (each file's name and
+    bytes, :func:`cbl.robot.description_files`)."""
+    return source_hash(b"\0".join(f.name.encode("utf-8") + b"\0" + f.read_bytes()
+                                   for f in description_files(robot, plant)))
+
+
+def on_plant(plan: Plan, robot: Robot, kind: str, options: Iterable[tuple[str, Any]] = ()) -> Plan:
+    """``plan`` naming the plant it runs on: its kind and options, and the robot description
+    as that plant reads it (what a resume compares, :func:`_check_resumable`)."""
+    return replace(plan, plant=(("kind", kind), *options), robot=robot_hash(robot, kind))
 
 
 def params_text(params: RunParams) -> str:
