@@ -7,8 +7,8 @@ physics, 100 Hz control). Printed per episode:
 - ticks and mj_steps: control ticks, and the physics steps they ran;
 - episode: wall ms of ``run_episode`` (reset, controllers, predicates, interpreter, plant);
 - bare: wall ms of the same ``mj_step`` calls alone, replayed from the episode's first state
-  with the episode's recorded motor targets (and mocap holder positions) written before each
-  call, so the physics (contacts, solver iterations) is the very same; the replay must end in
+  with the episode's recorded motor targets (mocap holder positions, disable flags) written
+  before each call, so the physics (contacts, solver iterations) is the very same; the replay must end in
   the episode's final state, or the script says so;
 - the ratio episode / bare (target <= 1.5) and the real-time factor (simulated s per wall s);
 - a breakdown from one instrumented run per seed (exclusive timers around the plant's protocol calls,
@@ -60,13 +60,15 @@ CATEGORIES = ("physics", "plant step", "reset", "sensing", "control math", "inte
 
 class Recording:
     """Patches ``mujoco.mj_step`` for one episode: the state before the first call, then the
-    motor targets and mocap positions each call stepped with, and the steps it ran."""
+    motor targets, mocap positions and disable flags each call stepped with (the plant skips
+    the sensors on all but a tick's last substep), and the steps it ran."""
 
     def __init__(self) -> None:
         self.first: np.ndarray | None = None
         self.ctrl: list[np.ndarray] = []
         self.mocap: list[np.ndarray] = []
         self.nstep: list[int] = []
+        self.flags: list[int] = []
 
     def __enter__(self) -> "Recording":
         self._step = step = mujoco.mj_step
@@ -78,6 +80,7 @@ class Recording:
             self.ctrl.append(d.ctrl.copy())
             self.mocap.append(d.mocap_pos.copy())
             self.nstep.append(nstep)
+            self.flags.append(m.opt.disableflags)
             step(m, d, nstep)
 
         mujoco.mj_step = recorded
@@ -131,12 +134,16 @@ def bare(plant, rec: Recording) -> float:
     m, d = plant.model, plant.data
     mujoco.mj_setState(m, d, rec.first, STATE)
     ctrl, mocap, nstep, step = rec.ctrl, rec.mocap, rec.nstep, mujoco.mj_step
+    opt, flags0 = m.opt, m.opt.disableflags
     t = clock()
-    for c, p, n in zip(ctrl, mocap, nstep):
+    for c, p, n, f in zip(ctrl, mocap, nstep, rec.flags):
         d.ctrl[:] = c
         d.mocap_pos[:] = p
+        opt.disableflags = f
         step(m, d, n)
-    return clock() - t
+    dt = clock() - t
+    opt.disableflags = flags0
+    return dt
 
 
 def breakdown(checked, plant, scene: str, seed: int) -> tuple[dict[str, float], float]:
@@ -227,10 +234,17 @@ def settle(plant) -> None:
 
 
 def bare_tick(plant, ticks: int) -> float:
+    """mj_step's time per tick as the plant steps (sensors on the last substep only)."""
     m, d, n = plant.model, plant.data, plant.substeps
+    opt, flags = m.opt, m.opt.disableflags
+    quiet = flags | int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
     t = clock()
     for _ in range(ticks):
-        mujoco.mj_step(m, d, n)
+        if n > 1:
+            opt.disableflags = quiet
+            mujoco.mj_step(m, d, n - 1)
+            opt.disableflags = flags
+        mujoco.mj_step(m, d)
     return (clock() - t) / ticks
 
 

@@ -218,7 +218,8 @@ def test_a_tick_is_its_substeps_of_plain_mj_step_and_reads_the_new_state(dexter)
     """A tick is ``substeps`` plain mj_steps bit for bit (a held ball's holder included, set
     for the tick before its substeps); the poses read after it are those of the state it ended
     in, and the contacts and their forces (what a recorder reads) come from one and the same
-    solve."""
+    solve. The sensors, computed on a tick's last substep only, read as plain mj_steps'
+    (every substep's) would."""
     p = cbl.sim.load(dexter)
     p.reset("small_left_moving_right", 3)
     m, twin = p.model, mujoco.MjData(p.model)
@@ -233,6 +234,7 @@ def test_a_tick_is_its_substeps_of_plain_mj_step_and_reads_the_new_state(dexter)
         twin.ctrl[:], twin.mocap_pos[:] = p.data.ctrl, p.data.mocap_pos
         mujoco.mj_step(m, twin, p.substeps)
         assert np.array_equal(twin.qpos, p.data.qpos) and np.array_equal(twin.qvel, p.data.qvel)
+        assert np.array_equal(twin.sensordata, p.data.sensordata)  # (computed once a tick)
     mujoco.mj_kinematics(m, twin)
     assert np.array_equal(twin.site_xpos, p.data.site_xpos)
     x, _ = p.quantity("arm_left", "x")
@@ -253,6 +255,7 @@ def test_a_tick_is_its_substeps_of_plain_mj_step_and_reads_the_new_state(dexter)
         mujoco.mj_step(m, twin, p.substeps - 1)
         mujoco.mj_forward(m, twin)  # the last substep's solve
         assert d.ncon == twin.ncon > 0
+        assert np.array_equal(d.sensordata, twin.sensordata) and d.sensordata.any()
         assert np.array_equal(d.contact.pos, twin.contact.pos)
         for i in range(d.ncon):
             mujoco.mj_contactForce(m, d, i, f)

@@ -35,6 +35,7 @@ from cbl.sim.vision import Blob, Percept, Stereo
 
 PHYSICS_HZ = 500.0  # MuJoCo's default rate here
 CONTROL_HZ = 100.0  # the control ticks' rate (cbl learn never changes it)
+_NO_SENSORS = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
 
 class MujocoPlant:
@@ -49,6 +50,7 @@ class MujocoPlant:
         self.b: Binding = bind(robot, self.model)
         self.substeps = substeps(physics_hz, control_hz)
         self.model.opt.timestep = 1.0 / physics_hz
+        self._opt = self.model.opt
         self.data = mujoco.MjData(self.model)
         self.n_motor = len(self.b.motors.joints)
         self.control_dt = self.substeps / physics_hz
@@ -167,7 +169,13 @@ class MujocoPlant:
             if ob.holder >= 0:
                 t_end = d.time + self.control_dt
                 d.mocap_pos[ob.holder] = self.b.signs * position_at(pres, t_end)
-        mujoco.mj_step(m, d, self.substeps)
+        if self.substeps > 1:  # sensors are read after the last substep only: skip the others'
+            opt = self._opt
+            flags = opt.disableflags
+            opt.disableflags = flags | _NO_SENSORS
+            mujoco.mj_step(m, d, self.substeps - 1)
+            opt.disableflags = flags
+        mujoco.mj_step(m, d)
         mujoco.mj_kinematics(m, d)  # the poses of the state the substeps ended in
         mujoco.mj_comPos(m, d)  # (the Jacobians need it; camera poses are set per frame)
         self._tick += 1
