@@ -147,3 +147,42 @@ def test_a_potentials_size_caps_the_scale_of_its_rate_test():
         est.update(float(phi), DT)
         assert not est.converged
     assert est.phi_ref == 6.0
+
+
+def _strike_then_fall(n_strike: int = 50, n_fall: int = 30) -> np.ndarray:
+    """A touch (size 6 N^2) whose fingertip struck the ball: phi 50-400 N^2 for half a
+    second, a pad off the ball every few ticks, then back at 3 N^2 and still falling 9 N^2/s
+    to 0.3, where it holds."""
+    rng = np.random.default_rng(3)
+    strike = rng.uniform(50.0, 400.0, n_strike)
+    strike[::4] = 0.5  # the pad off the ball for a tick
+    fall = np.linspace(3.0, 0.3, n_fall)
+    still = 0.3 + 0.001 * rng.normal(size=200)
+    return np.concatenate([strike, fall, still])
+
+
+def _first(phis: np.ndarray, **options) -> int | None:
+    est = ConvergenceEstimator(**options)
+    est.scale = 6.0  # a touch to 2 N on three fingertips
+    for i, phi in enumerate(phis):
+        est.update(float(phi), DT)
+        if est.converged:
+            return i
+    return None
+
+
+def test_a_strike_is_not_noise():
+    """The noise term must not take a transient far above the potential's own size for its
+    noise: after the strike, the touch is declared converged once its phi stops falling, not
+    while it still falls 9 N^2/s on the way there (a cap as large as the strike's second
+    differences lets them count in full, and the touch converged in the middle of its fall)."""
+    phis = _strike_then_fall()
+    i = _first(phis)
+    assert i is not None and i >= 50 + 30, i
+    j = _first(phis, noise_cap=1e9)
+    assert j is not None and 50 <= j < 50 + 30, j
+
+
+def test_noise_cap_must_be_positive():
+    with pytest.raises(CblRuntimeError, match="noise_cap"):
+        ConvergenceEstimator(noise_cap=0.0)

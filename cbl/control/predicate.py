@@ -19,6 +19,11 @@ px^2 ~ 5000), so no absolute eps fits all. A tick votes "converged" when any of
    moves). This is what lets a noisy controller that started settled (phi_ref at the noise
    level), or that settled on a nonzero phi (an unreachable target), converge. The price: a
    motion smaller than ~3 noise standard deviations over ``noise_lag`` ticks counts as still.
+   A transient is not noise: a second difference larger than ``noise_cap`` times the
+   potential's own size (``scale``, where it has one) counts as that large. A fingertip that
+   struck the ball at 30 N (a touch's phi ~400 against its size of 6 N^2) left the noise
+   estimate at ~10 N^2 for seconds, and the noise term then declared the touch converged
+   while its phi still fell 9 N^2/s, the thumb at 1.3 N of its 2.
 
 With ``epsilon_abs`` the vote is the paper's absolute test |dphi/dt| <= epsilon_abs (plus 2).
 
@@ -48,7 +53,9 @@ class ConvergenceEstimator:
     ``lag``: window of the rate estimate, in ticks (10). ``smoothing``: EMA weight of the
     newest rate estimate (0.5). ``noise_lag``: the longer window over which a phi must stay
     within its noise to count as still by the noise term (60). ``noise_smoothing``: EMA weight
-    of the noise estimate (0.05). ``vote_smoothing``: the vote filter's factor b (0.7).
+    of the noise estimate (0.05). ``noise_cap``: the largest second difference the noise
+    estimate takes, as a fraction of ``scale`` (0.1; none while ``scale`` is infinite).
+    ``vote_smoothing``: the vote filter's factor b (0.7).
     ``threshold`` / ``release``: the filtered vote that turns converged on / off (0.9 / 0.2:
     on after 7 straight votes, off after 5 straight votes against).
     ``warmup``: ticks before convergence may be declared (10).
@@ -57,7 +64,7 @@ class ConvergenceEstimator:
     def __init__(self, epsilon: float = 0.01, epsilon_abs: float | None = None,
                  noise: float = 3.0, floor: float = 1e-6, floor_abs: float = 1e-12,
                  lag: int = 10, smoothing: float = 0.5, noise_lag: int = 60,
-                 noise_smoothing: float = 0.05, vote_smoothing: float = 0.7,
+                 noise_smoothing: float = 0.05, noise_cap: float = 0.1, vote_smoothing: float = 0.7,
                  threshold: float = 0.9, release: float = 0.2, warmup: int = 10):
         _check(epsilon >= 0, "epsilon must be >= 0")
         _check(epsilon_abs is None or epsilon_abs >= 0, "epsilon_abs must be >= 0")
@@ -65,13 +72,14 @@ class ConvergenceEstimator:
         _check(isinstance(lag, int) and lag >= 1, "lag must be an integer >= 1")
         _check(isinstance(noise_lag, int) and noise_lag >= lag, "noise_lag must be an integer >= lag")
         _check(0 < smoothing <= 1 and 0 < noise_smoothing <= 1, "smoothings must be in (0, 1]")
+        _check(noise_cap > 0, "noise_cap must be > 0")
         _check(0 <= vote_smoothing < 1, "vote_smoothing must be in [0, 1)")
         _check(0 < release <= threshold <= 1, "need 0 < release <= threshold <= 1")
         _check(isinstance(warmup, int) and warmup >= 0, "warmup must be an integer >= 0")
         self.epsilon, self.epsilon_abs, self.noise = epsilon, epsilon_abs, noise
         self.floor, self.floor_abs = floor, floor_abs
         self.lag, self.smoothing, self.noise_lag = lag, smoothing, noise_lag
-        self.noise_smoothing = noise_smoothing
+        self.noise_smoothing, self.noise_cap = noise_smoothing, noise_cap
         self.vote_smoothing, self.threshold, self.release = vote_smoothing, threshold, release
         self.warmup = warmup
         self._window = [0.0] * (noise_lag + 1)
@@ -117,7 +125,9 @@ class ConvergenceEstimator:
             self._dphi = raw if n == 2 else self._dphi + self.smoothing * (raw - self._dphi)
         if n > 2:
             # second differences: white noise shows in them, a smooth trend hardly does
-            d2sq = (phi - 2.0 * self._last + self._last2) ** 2
+            d2 = phi - 2.0 * self._last + self._last2
+            cap = self.noise_cap * self.scale or math.inf  # (no size of its own: no cap)
+            d2sq = d2 * d2 if -cap < d2 < cap else cap * cap
             a = self.noise_smoothing
             self._d2sq = d2sq if n == 3 else self._d2sq + a * (d2sq - self._d2sq)
         self._last2, self._last = self._last, phi
