@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -272,3 +273,23 @@ def test_the_robot_hash_covers_the_model_file_of_the_plant_that_reads_it(tmp_pat
     assert robot_hash(robot, "kinematic") == before["kinematic"]
     (d / "robot.toml").write_text((d / "robot.toml").read_text() + "# an edit\n")
     assert robot_hash(robot, "kinematic") != before["kinematic"]
+
+
+def test_a_refused_resume_names_every_file_that_changed(tmp_path):
+    """The program's file, its imports and the robot's description are named together when
+    more than one changed; anything else in the plan is another plan."""
+    import pytest
+
+    from cbl.errors import CblDataError
+    from cbl.learn.trial import _check_resumable
+
+    saved = {"file_hash": "a", "imports_hash": "a", "robot_hash": "a", "seed": 0}
+    for changed, says in (({"robot_hash"}, "another version of the robot description (the "
+                           "robot's robot.toml"),
+                          ({"file_hash", "robot_hash"}, "of the program and of the robot "
+                           "description (the program's file and the robot's robot.toml"),
+                          ({"imports_hash"}, "of the program (a file it imports changed"),
+                          ({"seed"}, "another plan")):
+        wanted = {**saved, **{k: 1 if k == "seed" else "b" for k in changed}}
+        with pytest.raises(CblDataError, match=re.escape(says)):
+            _check_resumable(tmp_path / "t.json", saved, wanted)

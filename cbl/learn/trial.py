@@ -231,17 +231,19 @@ def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, 
         saved.pop("file_hash", None)
     if saved != wanted:
         changed = {k for k in set(saved) | set(wanted) if saved.get(k) != wanted.get(k)}
-        if changed <= {"file_hash", "imports_hash"}:
-            files = " and ".join(("the program's file" if k == "file_hash" else "a file it imports")
-                                 for k in sorted(changed))
-            raise CblDataError(f"{checkpoint}: saved for another version of the program ({files} "
+        if changed <= set(_FILES):
+            of = " and of ".join(w for w, keys in (("the program", {"file_hash", "imports_hash"}),
+                                                   ("the robot description", {"robot_hash"}))
+                                 if changed & keys)
+            files = " and ".join(_FILES[k] for k in sorted(changed))
+            raise CblDataError(f"{checkpoint}: saved for another version of {of} ({files} "
                                "changed since); remove it or drop --resume")
-        if changed == {"robot_hash"}:
-            raise CblDataError(f"{checkpoint}: saved for another version of the robot description "
-                               "(its robot.toml or the plant's model file changed since); remove it "
-                               "or drop --resume")
         raise CblDataError(f"{checkpoint}: saved for another plan (experiment, seed or "
                            "episodes differ); remove it or drop --resume")
+
+
+_FILES = {"file_hash": "the program's file", "imports_hash": "a file it imports",
+          "robot_hash": "the robot's robot.toml or the plant's model file"}
 
 
 def run_trial(
