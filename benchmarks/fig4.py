@@ -83,9 +83,10 @@ def main() -> None:
             goal = np.mean([g for g, _ in v])
             n = np.mean([t for _, t in v])
             print(f"  {name:8s} {scene:13s} {len(v):5d} {goal:5.2f} {n:12.2f}")
-        every = [t for s in SCENES for _, t in runs[(name, s)]]
-        print(f"  {name:8s} {'both':13s} {len(every):5d} "
-              f"{np.mean([g for s in SCENES for g, _ in runs[(name, s)]]):5.2f} {np.mean(every):12.2f}")
+        every = [r for s in SCENES for r in runs[(name, s)]]
+        goal = np.mean([g for g, _ in every])
+        print(f"  {name:8s} {'both':13s} {len(every):5d} {goal:5.2f} "
+              f"{np.mean([t for _, t in every]):12.2f}")
     for name in ("learned", "Fig. 4"):
         print(f"commonest paths, {name}:")
         for p, c in paths[name].most_common(a.paths):

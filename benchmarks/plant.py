@@ -8,8 +8,8 @@ physics, 100 Hz control). Printed per episode:
 - episode: wall ms of ``run_episode`` (reset, controllers, predicates, interpreter, plant);
 - bare: wall ms of the same ``mj_step`` calls alone, replayed from the episode's first state
   with the episode's recorded motor targets (mocap holder positions, disable flags) written
-  before each call, so the physics (contacts, solver iterations) is the very same; the replay must end in
-  the episode's final state, or the script says so;
+  before each call, so the physics (contacts, solver iterations) is the very same; the replay
+  must end in the episode's final state, or the script says so;
 - the ratio episode / bare (target <= 1.5) and the real-time factor (simulated s per wall s);
 - a breakdown from one instrumented run per seed (exclusive timers around the plant's protocol calls,
   the controllers and the predicates): physics (mj_step), plant step (commit, kinematics,
