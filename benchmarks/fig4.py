@@ -46,9 +46,14 @@ def main() -> None:
     from cbl.plants import make_plant, rate_options, run_params
     from cbl.runtime.interpreter import Interpreter
 
+    from cbl.errors import CblError
+
+    try:
+        options = dict(rate_options(a.plant, a.physics_hz))
+    except CblError as e:
+        ap.error(str(e).removeprefix("error: "))
     checked = load_program(FILE)
     robot = checked.robot
-    options = dict(rate_options(a.plant, a.physics_hz))
     params = run_params(a.plant, robot)
     exp = checked.experiments["staged"]
     stage = exp.stages[0].episodes
