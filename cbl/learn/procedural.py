@@ -253,12 +253,11 @@ class ProceduralPolicy:
         m = self._model(action_key)
         head = (f"{action_key}: {len(m.binding)} outcome(s), {sum(m.success)} success(es); "
                 f"context {', '.join(self.encoder.columns)}")
-        labels = m.choices.labels
-        if m.compiled is None:
+        view, labels = self.view(action_key)
+        if view is None:
             return "\n".join([head, "  no tree fitted yet; in every context: " +
                               _leaf_summary(m, 0, labels)])
-        return "\n".join([head, *render(policy_view(m.compiled, lambda leaf: _label(m, leaf)),
-                                        self.encoder, labels, "  ")])
+        return "\n".join([head, *render(view, self.encoder, labels, "  ")])
 
     def view(self, action_key: str) -> tuple[ViewNode | None, tuple[str, ...]]:
         """psi for this action as the tree a drawing shows (agreeing siblings merged; None

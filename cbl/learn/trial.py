@@ -222,10 +222,9 @@ def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, 
     if "plant" not in saved or "plant" not in wanted:
         saved.pop("plant", None)
         wanted.pop("plant", None)
-    if "imports_hash" not in saved:  # saved before plans named the imports' hash
-        wanted.pop("imports_hash", None)
-    if "robot_hash" not in saved:  # saved before plans named the robot's
-        wanted.pop("robot_hash", None)
+    for key in ("imports_hash", "robot_hash"):  # saved before plans named these hashes
+        if key not in saved:
+            wanted.pop(key, None)
     if not saved.get("file_hash"):  # (cbl run's progress files named no hash before session 14)
         wanted.pop("file_hash", None)
         saved.pop("file_hash", None)
