@@ -234,17 +234,12 @@ def settle(plant) -> None:
 
 
 def bare_tick(plant, ticks: int) -> float:
-    """mj_step's time per tick as the plant steps (sensors on the last substep only)."""
-    m, d, n = plant.model, plant.data, plant.substeps
-    opt, flags = m.opt, m.opt.disableflags
-    quiet = flags | int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+    """mj_step's time per tick as the plant steps it (``plant.physics``: sensors on the last
+    substep only)."""
+    physics = plant.physics
     t = clock()
     for _ in range(ticks):
-        if n > 1:
-            opt.disableflags = quiet
-            mujoco.mj_step(m, d, n - 1)
-            opt.disableflags = flags
-        mujoco.mj_step(m, d)
+        physics()
     return (clock() - t) / ticks
 
 

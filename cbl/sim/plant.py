@@ -169,13 +169,7 @@ class MujocoPlant:
             if ob.holder >= 0:
                 t_end = d.time + self.control_dt
                 d.mocap_pos[ob.holder] = self.b.signs * position_at(pres, t_end)
-        if self.substeps > 1:  # sensors are read after the last substep only: skip the others'
-            opt = self._opt
-            flags = opt.disableflags
-            opt.disableflags = flags | _NO_SENSORS
-            mujoco.mj_step(m, d, self.substeps - 1)
-            opt.disableflags = flags
-        mujoco.mj_step(m, d)
+        self.physics()
         mujoco.mj_kinematics(m, d)  # the poses of the state the substeps ended in
         mujoco.mj_comPos(m, d)  # (the Jacobians need it; camera poses are set per frame)
         self._tick += 1
@@ -189,6 +183,18 @@ class MujocoPlant:
             p = self.percept()  # (a new frame when one is due: the object model sees it)
             if self._remembered != self._frame and self.object_model.due(self._frame_time):
                 self._remember(p)
+
+    def physics(self) -> None:
+        """One control tick's substeps of MuJoCo alone. The sensors are read after the last
+        substep only, so the others skip them (the same states and readings)."""
+        m, d = self.model, self.data
+        if self.substeps > 1:
+            opt = self._opt
+            flags = opt.disableflags
+            opt.disableflags = flags | _NO_SENSORS
+            mujoco.mj_step(m, d, self.substeps - 1)
+            opt.disableflags = flags
+        mujoco.mj_step(m, d)
 
     def refresh(self) -> None:
         """The data was moved by hand (a test, a probe): every sense reads it anew, and the
