@@ -129,13 +129,15 @@ def load_robot(directory: str | Path) -> Robot:
 
 def description_files(robot: Robot, plant: str | None = None) -> list[Path]:
     """The files that describe ``robot`` to ``plant``: its ``robot.toml``, then the model file
-    that plant's table names (``[mujoco] model = "dexter.xml"``), where there is one. Files an
-    MJCF model includes or loads (meshes, textures) are not followed."""
+    that plant's table names (``[mujoco] model = "dexter.xml"``), where there is one, and the
+    files that model includes and loads (:func:`cbl.model_files.model_files`)."""
     files = [robot.path / DESCRIPTION_FILE]
     table = robot.plant.get(plant) if plant is not None else None
     model = table.get("model") if isinstance(table, Mapping) else None
     if isinstance(model, str) and (robot.path / model).is_file():
-        files.append(robot.path / model)
+        from cbl.model_files import model_files
+
+        files.extend(model_files(robot.path / model))
     return files
 
 

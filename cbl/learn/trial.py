@@ -242,7 +242,7 @@ def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, 
 
 
 _FILES = {"file_hash": "the program's file", "imports_hash": "a file it imports",
-          "robot_hash": "the robot's robot.toml or the plant's model file"}
+          "robot_hash": "the robot's robot.toml or the plant's model files"}
 
 
 def run_trial(
@@ -371,10 +371,17 @@ def with_program(plan: Plan, path: str | Path, checked: CheckedProgram) -> Plan:
 
 
 def robot_hash(robot: Robot, plant: str) -> str:
-    """``sha256:HEX`` of the files that describe ``robot`` to ``plant`` (each file's name and
-    bytes, :func:`cbl.robot.description_files`)."""
-    return source_hash(b"\0".join(f.name.encode("utf-8") + b"\0" + f.read_bytes()
-                                   for f in description_files(robot, plant)))
+    """``sha256:HEX`` of the files that describe ``robot`` to ``plant`` (each file's path in the
+    robot's folder and its bytes, :func:`cbl.robot.description_files`; a missing one as such)."""
+    parts = []
+    for f in description_files(robot, plant):
+        try:
+            name = f.relative_to(robot.path).as_posix()
+        except ValueError:
+            name = str(f)
+        body = f.read_bytes() if f.is_file() else b"\0(missing)"
+        parts.append(name.encode("utf-8") + b"\0" + body)
+    return source_hash(b"\0".join(parts))
 
 
 def on_plant(plan: Plan, robot: Robot, kind: str, options: Iterable[tuple[str, Any]] = ()) -> Plan:
