@@ -407,3 +407,62 @@ def test_a_step_that_changed_nothing_is_put_to_the_values_even_with_every_contro
     assert rerun and rerun[0].binding == (("x_sat", "arm_left"),) and rerun[0].reason == "settled"
     assert ((("x_sat", "arm_left"),), False) in [(b, ok) for text, _, b, ok in binder.outcomes
                                                   if text == "reach(x, arm)"]
+
+
+EARNED = HEADER + """program earned {
+    actions { touch(f, hand) <| reach(x, arm)   touch(f, hand) }
+    state (reach, touch)
+    policy {
+        (_, 0) => touch(f, hand)
+        (_, _) => touch(f, hand) <| reach(x, arm)
+    }
+    reward 1 at (_, 0)
+    goal (_, 1)
+    limit 12
+}
+"""
+
+
+class FallsAfterContact(KinematicPlant):
+    """The kinematic Dexter whose ball "falls" (a problem the experimenter can mend) once the
+    left hand has touched it for a few ticks, in the scene's first presentation only."""
+
+    def __init__(self, robot, after=3):
+        self.after, self.presented, self.touched = after, 0, 0
+        super().__init__(robot)
+
+    def reset(self, scene, seed):
+        super().reset(scene, seed)
+        self.presented += 1
+        self.touched = 0
+
+    def step(self):
+        super().step()
+        if self.signal("f_hand_left") is not None:
+            self.touched += 1
+
+    def status(self):
+        if self.presented == 2 and self.touched >= self.after:  # (the constructor resets once)
+            return "the ball fell out of play"
+        return super().status()
+
+    def restorable(self):
+        return True
+
+
+def test_a_binding_that_earned_a_reward_before_a_restore_is_recorded_as_a_success(programs_dir):
+    """Contact earns the reward at (_, 0); the ball then falls and the scene is put back. The
+    binding that made the contact earned what it was run for: it is recorded as a success at
+    the restore (as at the end of an episode), not failed with the fall."""
+    from cbl.lang.load import check_text
+    from cbl.runtime.params import RunParams
+
+    checked = check_text(EARNED, "<test>", base_dir=programs_dir)
+    binder = Recording(checked.robot)
+    plant = FallsAfterContact(checked.robot)
+    ep = Interpreter(checked, plant, binder=binder, params=RunParams(restores=1),
+                     policies={"earned": Pessimist()}).run_episode(
+        "earned", scene="small_front", only=["arm_left", "hand_left", "arm_right", "hand_right"])
+    assert ep.restores == ("the ball fell out of play",)
+    composite = [(b[1][1], ok) for text, _, b, ok in binder.outcomes if "<|" in text]
+    assert composite and composite[0] == ("arm_left", True), binder.outcomes

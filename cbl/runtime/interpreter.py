@@ -709,9 +709,17 @@ class Interpreter:
         What the episode learned stays: a binding in progress, or let go since the last restore
         without having earned a reward, failed (the object fell while it ran, or after it made
         its step), is recorded as such and is not tried again this episode until every option
-        has failed (cycle-through)."""
+        has failed (cycle-through). One whose controllers were engaged when the program earned
+        a reward is the success it was, as at the end of an episode (:meth:`end_episode`)."""
+        kept = set()
         for cyc in self._cycles.values():
-            if cyc.pending and cyc.current is not None:
+            if cyc.current is None or cyc.current in cyc.failed:
+                continue
+            if _keys(cyc.action, cyc.current) <= self._earned:
+                cyc.succeeded, cyc.pending = True, False
+                self._settle(cyc)
+                kept.add(cyc.action.text)
+            elif cyc.pending:
                 self._judge(cyc.action, cyc.current, "budget")
         for action, binding in self._record_wins():  # let go after their step, no reward since
             cyc = self._cycles.get(action.text)
@@ -719,7 +727,8 @@ class Interpreter:
                 cyc.failed.add(binding)
         self._earned.clear()
         for cyc in self._cycles.values():
-            if cyc.current is not None and cyc.current not in cyc.failed:
+            if cyc.current is not None and cyc.current not in cyc.failed \
+                    and cyc.action.text not in kept:
                 self._fail(cyc)
             cyc.current, cyc.pending, cyc.succeeded, cyc.losses = None, False, False, 0
         self._restored.append(why)
