@@ -6,8 +6,9 @@ XML only (the standard library; nothing is executed, MuJoCo is not imported). Th
 MuJoCo's rules: an ``<include file>`` is relative to the main model's folder; a mesh, height
 field or skin file to ``<compiler meshdir>``, a texture to ``texturedir``, both defaulting to
 ``assetdir``, each relative to the main model's folder unless absolute; ``strippath`` keeps the
-file name alone. A file that is missing or not XML is listed as it is (MuJoCo reports it when
-the plant loads the model).
+file name alone. Where that file does not exist but one of that name beside the file that names
+it does, MuJoCo 4 reads that one, and so is it listed. A file that is missing or not XML is
+listed as it is (MuJoCo reports it when the plant loads the model).
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ def model_files(model: Path) -> list[Path]:
     asset files they load (file by file, in document order), each once."""
     root = model.parent
     xml_files: list[Path] = []
-    trees: list[ET.Element] = []
+    trees: list[tuple[Path, ET.Element]] = []  # (its file's folder, the parsed file)
     todo = [model]
     while todo and len(xml_files) < MAX_INCLUDES:
         f = todo.pop(0)
@@ -41,12 +42,12 @@ def model_files(model: Path) -> list[Path]:
         tree = _parse(f)
         if tree is None:
             continue
-        trees.append(tree)
-        todo[:0] = [_under(root, "", e.get("file", ""))
+        trees.append((f.parent, tree))
+        todo[:0] = [_found(_under(root, "", e.get("file", "")), f.parent, e.get("file", ""))
                     for e in tree.iter("include") if e.get("file")]
-    dirs = _compiler_dirs(trees)
+    dirs = _compiler_dirs([t for _, t in trees])
     assets: list[Path] = []
-    for tree in trees:
+    for here, tree in trees:
         for e in tree.iter():
             if e.tag not in _ASSETS:
                 continue
@@ -57,7 +58,7 @@ def model_files(model: Path) -> list[Path]:
                     continue
                 if dirs["strippath"] == "true":
                     name = Path(name.replace("\\", "/")).name
-                p = _under(root, dirs[folder], name)
+                p = _found(_under(root, dirs[folder], name), here, name)
                 if p not in assets and p not in xml_files:
                     assets.append(p)
     return xml_files + assets
@@ -80,6 +81,15 @@ def _compiler_dirs(trees: list[ET.Element]) -> dict[str, str]:
     asset = got.get("assetdir", "")
     return {"meshdir": got.get("meshdir", asset), "texturedir": got.get("texturedir", asset),
             "strippath": got.get("strippath", "false").lower()}
+
+
+def _found(first: Path, here: Path, name: str) -> Path:
+    """``first`` (the path by the main model's folder), else ``name`` beside the file that
+    names it, where only that exists: MuJoCo 4 tries them in that order."""
+    if first.is_file():
+        return first
+    second = _under(here, "", name)
+    return second if second.is_file() else first
 
 
 def _under(root: Path, folder: str, name: str) -> Path:

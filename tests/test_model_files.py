@@ -5,6 +5,8 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
+
 from cbl.model_files import model_files
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -74,3 +76,42 @@ def test_an_edited_mesh_or_include_is_another_robot(tmp_path):
     (d / "extra/props.xml").write_text((d / "extra/props.xml").read_text() + "<!-- edit -->")
     hashes.append(robot_hash(robot, "mujoco"))
     assert len(set(hashes)) == len(hashes)
+
+
+def _tetrahedron(path: Path, size: float) -> None:
+    import struct
+
+    tris = (((0, 0, 0), (1, 0, 0), (0, 1, 0)), ((0, 0, 0), (0, 1, 0), (0, 0, 1)),
+            ((0, 0, 0), (0, 0, 1), (1, 0, 0)), ((1, 0, 0), (0, 0, 1), (0, 1, 0)))
+    data = b"\0" * 80 + struct.pack("<I", len(tris))
+    for t in tris:
+        data += struct.pack("<3f", 0, 0, 0) + b"".join(
+            struct.pack("<3f", *(c * size for c in v)) for v in t) + b"\0\0"
+    path.write_bytes(data)
+
+
+def test_the_files_listed_are_those_mujoco_reads(tmp_path):
+    """Beside the main model first, else beside the file that names it (MuJoCo 4's fallback),
+    checked against MuJoCo itself: its timestep and its mesh's size tell which file it read."""
+    import mujoco
+
+    _write(tmp_path, {"main.xml": '<mujoco><include file="opt.xml"/><include file="parts/arm.xml"/>'
+                                  "</mujoco>",
+                      "parts/arm.xml": '<mujoco><include file="hand.xml"/><asset><mesh name="tet" '
+                                       'file="tet.stl"/></asset><worldbody><geom type="mesh" '
+                                       'mesh="tet"/></worldbody></mujoco>',
+                      "parts/hand.xml": '<mujoco><option timestep="0.005"/></mujoco>',
+                      "opt.xml": "<mujoco><compiler angle=\"radian\"/></mujoco>"})
+    _tetrahedron(tmp_path / "parts" / "tet.stl", 0.3)
+    main = tmp_path / "main.xml"
+    assert model_files(main)[3:] == [tmp_path / "parts/hand.xml", tmp_path / "parts/tet.stl"]
+    m = mujoco.MjModel.from_xml_path(str(main))
+    assert m.opt.timestep == 0.005
+    big = float(np.ptp(m.mesh_vert))
+    # the same names beside the main model too: those come first, for MuJoCo and for the list
+    _write(tmp_path, {"hand.xml": '<mujoco><option timestep="0.003"/></mujoco>'})
+    _tetrahedron(tmp_path / "tet.stl", 0.1)
+    assert model_files(main)[3:] == [tmp_path / "hand.xml", tmp_path / "tet.stl"]
+    m = mujoco.MjModel.from_xml_path(str(main))
+    assert m.opt.timestep == 0.003
+    assert abs(float(np.ptp(m.mesh_vert)) - big / 3) < 1e-3 * big
