@@ -409,18 +409,9 @@ def test_a_step_that_changed_nothing_is_put_to_the_values_even_with_every_contro
                                                   if text == "reach(x, arm)"]
 
 
-EARNED = HEADER + """program earned {
-    actions { touch(f, hand) <| reach(x, arm)   touch(f, hand) }
-    state (reach, touch)
-    policy {
-        (_, 0) => touch(f, hand)
-        (_, _) => touch(f, hand) <| reach(x, arm)
-    }
-    reward 1 at (_, 0)
-    goal (_, 1)
-    limit 12
-}
-"""
+# ENGAGED, rewarded for contact: (_, 0) earns 1 before the goal
+EARNED = ENGAGED.replace("program engaged", "program earned").replace(
+    "    goal (_, 1)", "    reward 1 at (_, 0)\n    goal (_, 1)")
 
 
 class FallsAfterContact(KinematicPlant):
