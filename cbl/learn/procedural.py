@@ -248,12 +248,14 @@ class ProceduralPolicy:
         clf.fit(np.array(m.x), outcome_classes(m.binding, m.success))
         return export_tree(clf, self.encoder.columns)
 
-    def describe(self, action_key: str) -> str:
-        """psi for this action as an indented tree (cells as of the last ``fit``)."""
+    def describe(self, action_key: str,
+                 view: tuple[ViewNode | None, tuple[str, ...]] | None = None) -> str:
+        """psi for this action as an indented tree (cells as of the last ``fit``); ``view``:
+        :meth:`view`'s answer for it, where the caller has it already."""
         m = self._model(action_key)
         head = (f"{action_key}: {len(m.binding)} outcome(s), {sum(m.success)} success(es); "
                 f"context {', '.join(self.encoder.columns)}")
-        view, labels = self.view(action_key)
+        view, labels = view if view is not None else self.view(action_key)
         if view is None:
             return "\n".join([head, "  no tree fitted yet; in every context: " +
                               _leaf_summary(m, 0, labels)])

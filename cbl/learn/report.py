@@ -94,17 +94,13 @@ def _policy_outputs(checked: CheckedProgram, condition: str, doc: dict[str, Any]
     out = [folder / "policy.json", folder / "policy.txt", folder / "policy.dot", folder / "policy.png"]
     proc = _procedural(checked, policy)
     if proc is not None:
-        tree = "\n\n".join(proc.describe(k) for k in proc.models)
+        views = {k: proc.view(k) for k in proc.models}
+        tree = "\n\n".join(proc.describe(k, views[k]) for k in proc.models)
         (folder / "tree.txt").write_text(tree + "\n", encoding="utf-8")
-        figures.plot_trees([(k, *_view(proc, k)) for k in proc.models], folder / "tree.png",
-                           f"{prog.name}: procedural policy psi", tree)
+        figures.plot_trees([(k, v, proc.encoder, labels) for k, (v, labels) in views.items()],
+                           folder / "tree.png", f"{prog.name}: procedural policy psi", tree)
         out += [folder / "tree.txt", folder / "tree.png"]
     return out
-
-
-def _view(proc: Any, key: str) -> tuple[Any, Any, tuple[str, ...]]:
-    view, labels = proc.view(key)
-    return view, proc.encoder, labels
 
 
 def _procedural(checked: CheckedProgram, policy: dict[str, Any]) -> Any:
