@@ -43,8 +43,8 @@ def model_files(model: Path) -> list[Path]:
         if tree is None:
             continue
         trees.append((f.parent, tree))
-        todo[:0] = [_found(_under(root, "", e.get("file", "")), f.parent, e.get("file", ""))
-                    for e in tree.iter("include") if e.get("file")]
+        todo[:0] = [_found(root, "", f.parent, e.get("file")) for e in tree.iter("include")
+                    if e.get("file")]
     dirs = _compiler_dirs([t for _, t in trees])
     assets: list[Path] = []
     for here, tree in trees:
@@ -58,7 +58,7 @@ def model_files(model: Path) -> list[Path]:
                     continue
                 if dirs["strippath"] == "true":
                     name = Path(name.replace("\\", "/")).name
-                p = _found(_under(root, dirs[folder], name), here, name)
+                p = _found(root, dirs[folder], here, name)
                 if p not in assets and p not in xml_files:
                     assets.append(p)
     return xml_files + assets
@@ -83,9 +83,10 @@ def _compiler_dirs(trees: list[ET.Element]) -> dict[str, str]:
             "strippath": got.get("strippath", "false").lower()}
 
 
-def _found(first: Path, here: Path, name: str) -> Path:
-    """``first`` (the path by the main model's folder), else ``name`` beside the file that
-    names it, where only that exists: MuJoCo 4 tries them in that order."""
+def _found(root: Path, folder: str, here: Path, name: str) -> Path:
+    """``name`` by the main model's folder (``root``, then ``folder``), else beside the file
+    that names it (``here``), where only that exists: MuJoCo 4 tries them in that order."""
+    first = _under(root, folder, name)
     if first.is_file():
         return first
     second = _under(here, "", name)

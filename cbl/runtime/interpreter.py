@@ -711,14 +711,13 @@ class Interpreter:
         its step), is recorded as such and is not tried again this episode until every option
         has failed (cycle-through). One whose controllers were engaged when the program earned
         a reward is the success it was, as at the end of an episode (:meth:`end_episode`)."""
-        kept = set()
         for cyc in self._cycles.values():
             if cyc.current is None or cyc.current in cyc.failed:
                 continue
             if _keys(cyc.action, cyc.current) <= self._earned:
                 cyc.succeeded, cyc.pending = True, False
-                self._settle(cyc)
-                kept.add(cyc.action.text)
+                self._settle(cyc)  # kept for the record below, and let go
+                cyc.current = None
             elif cyc.pending:
                 self._judge(cyc.action, cyc.current, "budget")
         for action, binding in self._record_wins():  # let go after their step, no reward since
@@ -727,8 +726,7 @@ class Interpreter:
                 cyc.failed.add(binding)
         self._earned.clear()
         for cyc in self._cycles.values():
-            if cyc.current is not None and cyc.current not in cyc.failed \
-                    and cyc.action.text not in kept:
+            if cyc.current is not None and cyc.current not in cyc.failed:
                 self._fail(cyc)
             cyc.current, cyc.pending, cyc.succeeded, cyc.losses = None, False, False, 0
         self._restored.append(why)
