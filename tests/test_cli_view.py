@@ -4,12 +4,14 @@
 from __future__ import annotations
 
 import argparse
+import socket
 from pathlib import Path
 from urllib.parse import parse_qs, urlsplit
 
 import pytest
 
 from cbl.commands import view
+from cbl.record import viewer
 from cbl.errors import CblUsageError
 
 
@@ -34,8 +36,28 @@ def test_web_command_sets_both_ports_and_binds_locally(rrd: Path):
     assert opts["--bind"] == "127.0.0.1"
 
 
-def test_native_command_has_no_web_options(rrd: Path):
-    assert view.command(_args(str(rrd))) == [str(view.viewer_binary()), str(rrd)]
+def test_native_command_binds_its_data_stream_locally_and_has_no_web_options(rrd: Path):
+    """The native viewer serves gRPC too, and Rerun's default bind is 0.0.0.0."""
+    cmd = view.command(_args(str(rrd)))
+    assert cmd[:2] == [str(view.viewer_binary()), str(rrd)]
+    opts = dict(zip(cmd, cmd[1:]))
+    assert opts["--bind"] == "127.0.0.1" and opts["--port"] == "9876"
+    assert "--web-viewer" not in cmd
+    assert dict(zip(c := view.command(_args(str(rrd), "--bind", "0.0.0.0")), c[1:]))["--bind"] == "0.0.0.0"
+
+
+def test_a_spawned_viewer_listens_on_this_machine_only():
+    cmd = viewer.spawn_command()
+    assert Path(cmd[0]).name == "rerun"
+    assert dict(zip(cmd, cmd[1:]))["--bind"] == "127.0.0.1"
+
+
+def test_spawn_reuses_a_viewer_already_listening():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        assert viewer.spawn(port) == f"rerun+http://127.0.0.1:{port}/proxy"
 
 
 def test_web_url_names_the_data_stream():

@@ -9,6 +9,7 @@ from pathlib import Path
 from urllib.parse import quote
 
 from cbl.errors import CblUsageError
+from cbl.record.viewer import viewer_binary
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -17,9 +18,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="serve the web viewer (http://127.0.0.1:PORT) instead of a native window")
     p.add_argument("--port", type=int, default=9090, help="the web viewer's port (default 9090)")
     p.add_argument("--grpc-port", type=int, default=9876,
-                   help="the port the web viewer's data stream is served on (default 9876)")
+                   help="the port the viewer's data stream is served on (default 9876)")
     p.add_argument("--bind", default="127.0.0.1",
-                   help="address the web viewer listens on (default 127.0.0.1, this machine only)")
+                   help="address the viewer (its data stream, and the web viewer) listens on "
+                        "(default 127.0.0.1, this machine only)")
 
 
 def web_url(port: int, grpc_port: int, host: str = "127.0.0.1") -> str:
@@ -33,30 +35,15 @@ def web_url(port: int, grpc_port: int, host: str = "127.0.0.1") -> str:
     return f"http://{host}:{port}/?url={stream}"
 
 
-def viewer_binary() -> Path:
-    """The ``rerun`` executable inside the installed rerun-sdk (not the Python wrapper, whose
-    child would outlive it)."""
-    import importlib.util
-
-    spec = importlib.util.find_spec("rerun_cli")
-    if spec is None or not spec.submodule_search_locations:
-        raise CblUsageError("rerun-sdk is not installed: pip install rerun-sdk")
-    exe = Path(next(iter(spec.submodule_search_locations))) / "rerun"
-    if not exe.is_file():
-        raise CblUsageError(f"the Rerun viewer is missing from rerun-sdk ({exe})")
-    return exe
-
-
 def command(args: argparse.Namespace) -> list[str]:
     f = Path(args.recording)
     if not f.is_file():
         raise CblUsageError(f"no recording at {f}")
     if f.suffix != ".rrd":
         raise CblUsageError(f"{f} is not a .rrd recording")
-    cmd = [str(viewer_binary()), str(f)]
+    cmd = [str(viewer_binary()), str(f), "--port", str(args.grpc_port), "--bind", args.bind]
     if args.web:
-        cmd += ["--web-viewer", "--web-viewer-port", str(args.port), "--port", str(args.grpc_port),
-                "--bind", args.bind]
+        cmd += ["--web-viewer", "--web-viewer-port", str(args.port)]
     return cmd
 
 

@@ -1,4 +1,5 @@
-"""Where a recording goes: a ``.rrd`` file, a viewer at a gRPC URL, or a spawned viewer.
+"""Where a recording goes: a ``.rrd`` file, a viewer at a gRPC URL, or a spawned viewer (which
+listens on 127.0.0.1 only: :mod:`cbl.record.viewer`).
 
 Every way this can fail becomes one clear :class:`CblUsageError` before the run starts: a
 missing folder, a path that is not ``.rrd``, nothing listening at the URL, no display to spawn
@@ -16,6 +17,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from cbl.errors import CblUsageError
+from cbl.record import viewer
 
 URL_SCHEMES = ("rerun://", "rerun+http://", "rerun+https://")
 SPAWN = "spawn"
@@ -51,7 +53,7 @@ def open_stream(
             rec.connect_grpc(url, default_blueprint=blueprint)
         else:
             _check_display()
-            rec.spawn(default_blueprint=blueprint)
+            rec.connect_grpc(viewer.spawn(), default_blueprint=blueprint)
     except RuntimeError as e:  # rerun reports sink failures as RuntimeError
         raise CblUsageError(f"cannot record to '{os.fspath(target)}': {_first_line(e)}") from None
     return rec
@@ -80,14 +82,14 @@ def _check_listening(url: str) -> None:
     except OSError as e:
         raise CblUsageError(
             f"cannot record to '{url}': no Rerun viewer listens at {u.hostname}:{port} "
-            f"({e.strerror or e}); start one with `rerun --port {port}`") from None
+            f"({e.strerror or e}); start one with `rerun --port {port} --bind 127.0.0.1`") from None
 
 
 def _check_display() -> None:
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise CblUsageError(
             "cannot spawn a Rerun viewer: no display (DISPLAY and WAYLAND_DISPLAY are unset); "
-            "record to FILE.rrd and open it later with `rerun FILE.rrd`")
+            "record to FILE.rrd and open it later with `cbl view FILE.rrd`")
 
 
 def _first_line(e: BaseException) -> str:
