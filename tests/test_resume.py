@@ -11,6 +11,8 @@ import sys
 import time
 from pathlib import Path
 
+from cbl.record.readback import read_recording
+
 PROGRAM = Path(__file__).parent / "programs" / "planar.cbl"
 
 
@@ -19,10 +21,10 @@ def cbl(*args: str, cwd: Path) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def run_args(progress: Path, episodes: int) -> list[str]:
+def run_args(progress: Path, episodes: int, *more: str) -> list[str]:
     return ["run", str(PROGRAM), "--program", "learn_reach_touch", "--scene", "front",
-            "--scene", "hidden", "--plant", "planar",
-            "--episodes", str(episodes), "--seed", "5", "--no-record", "--progress", str(progress)]
+            "--scene", "hidden", "--plant", "planar", "--episodes", str(episodes), "--seed", "5",
+            "--progress", str(progress), *(more or ("--no-record",))]
 
 
 def records(progress: Path) -> list[dict]:
@@ -30,15 +32,18 @@ def records(progress: Path) -> list[dict]:
 
 
 def test_killed_run_resumes_with_the_same_results(tmp_path):
+    """... and its summary holds every episode, as the uninterrupted run's, while the recording
+    of the killed run is kept as it was and the resumed episodes go to a recording of their own."""
     episodes = 30
     whole = tmp_path / "whole.json"
-    p = cbl(*run_args(whole, episodes), cwd=tmp_path)
+    p = cbl(*run_args(whole, episodes, "--no-record", "--summary", "whole-summary.json"), cwd=tmp_path)
     assert p.wait(timeout=300) == 0, p.stderr.read()
     expected = records(whole)
     assert len(expected) == episodes
 
     cut = tmp_path / "cut.json"
-    p = cbl(*run_args(cut, episodes), cwd=tmp_path)
+    cut_args = run_args(cut, episodes, "--record", "cut.rrd", "--summary", "cut-summary.json")
+    p = cbl(*cut_args, cwd=tmp_path)
     deadline = time.time() + 300
     while time.time() < deadline:
         if cut.exists() and 3 <= len(records(cut)) < episodes:
@@ -50,9 +55,49 @@ def test_killed_run_resumes_with_the_same_results(tmp_path):
     assert 3 <= len(saved) < episodes  # killed mid-run; the file is whole (atomic writes)
     assert saved == expected[:len(saved)]  # at most the running episode is lost
 
-    p = cbl(*run_args(cut, episodes), "--resume", cwd=tmp_path)
+    assert (tmp_path / "cut-summary.json.partial").is_file()
+    recorded = (tmp_path / "cut.rrd").read_bytes()
+
+    refused = cbl(*run_args(cut, episodes), cwd=tmp_path)  # the same command without --resume
+    assert refused.wait(timeout=300) == 2 and "--resume continues it" in refused.stderr.read()
+    assert records(cut) == saved
+
+    p = cbl(*cut_args, "--resume", cwd=tmp_path)
     assert p.wait(timeout=300) == 0, p.stderr.read()
     assert records(cut) == expected
+    assert (tmp_path / "cut.rrd").read_bytes() == recorded
+    assert read_recording(tmp_path / f"cut.from-{len(saved)}.rrd").entities
+    summary = json.loads((tmp_path / "cut-summary.json").read_text())["episodes"]
+    assert [e["episode"] for e in summary] == list(range(episodes))
+    assert summary == json.loads((tmp_path / "whole-summary.json").read_text())["episodes"]
+    assert not (tmp_path / "cut-summary.json.partial").exists()
+
+    again = cbl(*cut_args, cwd=tmp_path)  # a finished run's progress is replaced by a new run
+    assert again.wait(timeout=300) == 0, again.stderr.read()
+
+
+def test_a_refused_resume_leaves_every_file_as_it_was(tmp_path):
+    """--resume is checked before the recording or the summary is opened."""
+    rrd, summary = tmp_path / "keep.rrd", tmp_path / "keep.json"
+    rrd.write_bytes(b"an earlier recording")
+    summary.write_text('{"episodes": []}')
+    p = cbl(*run_args(tmp_path / "none.json", 3, "--record", str(rrd), "--summary", str(summary)),
+            "--resume", cwd=tmp_path)
+    assert p.wait(timeout=300) == 2 and "no saved progress" in p.stderr.read()
+    other = tmp_path / "other.json"
+    assert cbl(*run_args(other, 2), cwd=tmp_path).wait(timeout=300) == 0
+    p = cbl(*run_args(other, 3, "--record", str(rrd), "--summary", str(summary)), "--resume",
+            cwd=tmp_path)
+    assert p.wait(timeout=300) == 1 and "saved for another plan" in p.stderr.read()
+    assert rrd.read_bytes() == b"an earlier recording" and summary.read_text() == '{"episodes": []}'
+
+
+def test_progress_names_no_file_of_the_users_to_replace(tmp_path):
+    mine = tmp_path / "results.json"
+    mine.write_text('{"mine": 1}')
+    p = cbl(*run_args(mine, 2), cwd=tmp_path)
+    assert p.wait(timeout=300) == 2 and "is not CBL progress" in p.stderr.read()
+    assert mine.read_text() == '{"mine": 1}'
 
 
 def _planar_plan(plant):

@@ -21,3 +21,16 @@ def existing_files(paths: list[str]) -> list[Path]:
             raise CblUsageError(f"not a file: {p}")
         out.append(path)
     return out
+
+
+def seed(text: str) -> int:
+    """An argparse type: a seed (or trial number), a whole number 0 or more (numpy's seeds)."""
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, not {value}")
+    return value

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from cbl.commands import seed
 from cbl.errors import CblUsageError
 
 
@@ -20,7 +21,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--episodes", type=int, metavar="N", help="cap the episodes of each trial")
     p.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 1)), metavar="J",
                    help="parallel processes (default: one per core)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic", "planar"),
                    help="mujoco: full physics (default); kinematic: the light model of docs/kinematic.md")
     p.add_argument("--physics-hz", type=float, metavar="HZ",

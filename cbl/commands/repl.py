@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from cbl.commands import seed
 from cbl.errors import CblUsageError
 
 
@@ -17,7 +18,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic", "planar"),
                    help="the plant :scene and :run use, made at the first of them (default mujoco)")
     p.add_argument("--scene", metavar="NAME", help="the scene the plant starts in")
-    p.add_argument("--seed", type=int, default=0, help="seed of the scenes' draws and of learning")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the scenes' draws and of learning")
     p.add_argument("--record", metavar="FILE.rrd", help="record the runs to Rerun (as :record)")
     p.add_argument("--action-ticks", type=int, default=3000, metavar="N",
                    help="tick budget of one action run by :run ACTION (default 3000)")

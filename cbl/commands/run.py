@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from cbl.commands import seed
 from cbl.errors import CblUsageError
 from cbl.runtime.observer import Observer
 
@@ -24,8 +25,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="episodes (default: the experiment's, or 5 for a program)")
     p.add_argument("--scene", action="append", metavar="NAME",
                    help="scene(s) to draw episodes from (repeatable; default: the stage's, or all)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--trial", type=int, default=0, help="which trial of the experiment (seeds it)")
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--trial", type=seed, default=0, help="which trial of the experiment (seeds it)")
     p.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic", "planar"),
                    help="mujoco: full physics (default); kinematic: the light model of docs/kinematic.md")
     p.add_argument("--physics-hz", type=float, metavar="HZ", help="MuJoCo physics rate (default 500)")
@@ -77,18 +78,15 @@ def run(args: argparse.Namespace) -> int:
     plant = make_plant(args.plant, checked.robot, **options)
     params = run_params(args.plant, checked.robot)
     plan = on_plant(plan, checked.robot, args.plant, sorted(options.items()))
+    progress = Path(args.progress or f"{name}.progress.json")
+    first, done = _saved_progress(progress, args.resume, plan, params)  # before any file opens
     observers = []
-    recorder = _recorder(args, checked, plan.program, plant, name, learner)
+    recorder = None if done else _recorder(args, checked, plan.program, plant, name, learner, first)
     if recorder is not None:
         observers.append(recorder)
-    collect = _Collect()
+    collect = _Collect(Path(args.summary) if args.summary else None, first)
     observers.append(collect)
-    progress = Path(args.progress or f"{name}.progress.json")
-    if args.resume and not progress.exists():
-        raise CblUsageError(f"--resume: no saved progress at {progress}")
-    if not args.resume and progress.exists():
-        progress.unlink()
-    bar = _Bar(plan.episodes, name)
+    bar = _Bar(plan.episodes, name, first)
 
     def on_episode(rec) -> None:
         if args.save_policy:
@@ -101,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
                             observers=tuple(observers), on_episode=on_episode, learner=learner,
                             explore=not args.greedy, learning=not args.greedy, greedy_runs=False)
     finally:
+        collect.close()
         if recorder is not None:
             recorder.close()
     records = doc["records"]
@@ -110,8 +109,7 @@ def run(args: argparse.Namespace) -> int:
           f"mean reward per transition {sum(rpt) / max(1, len(rpt)):.3f}"
           f" (last 10: {sum(rpt[-10:]) / max(1, len(rpt[-10:])):.3f})")
     if args.summary:
-        Path(args.summary).write_text(json.dumps(collect.summary(records), indent=2) + "\n",
-                                      encoding="utf-8")
+        collect.save()
         print(f"summary: {args.summary}")
     if args.save_policy:
         print(f"policy: {args.save_policy}")
@@ -119,8 +117,37 @@ def run(args: argparse.Namespace) -> int:
     if recorder is not None:
         where = recorder.target if recorder.kind != "file" else str(Path(recorder.target).resolve())
         print(f"recording: {where}" + (f"  (open it with: cbl view {recorder.target})"
-                                        if recorder.kind == "file" else ""))
+                                        if recorder.kind == "file" else "")
+              + (f"; episodes {first} on (the episodes before are in the earlier recording)"
+                 if first else ""))
     return 0
+
+
+def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[int, bool]:
+    """(episodes saved, whether the run is done) of the progress a run goes on from: checked
+    before anything is opened, so that a refused --resume leaves every file as it was. Without
+    --resume, saved progress is replaced only when its run is finished: an unfinished run, or
+    a file that is not CBL progress, is the user's to keep."""
+    from cbl.errors import CblDataError
+    from cbl.learn.trial import check_resume, load_trial
+
+    if resume:
+        if not progress.exists():
+            raise CblUsageError(f"--resume: no saved progress at {progress}")
+        doc = check_resume(progress, plan, params)
+        return len(doc["records"]), bool(doc["done"])
+    if progress.exists():
+        try:
+            doc = load_trial(progress)
+        except CblDataError:
+            raise CblUsageError(f"{progress} exists and is not CBL progress: name another file "
+                                "with --progress") from None
+        if not doc["done"]:
+            raise CblUsageError(f"{progress} holds an unfinished run ({len(doc['records'])} "
+                                "episodes saved): --resume continues it; to start over, remove "
+                                "the file or name another with --progress")
+        progress.unlink()
+    return 0, False
 
 
 def _plan(checked, args):
@@ -169,7 +196,7 @@ def _viewer_listening() -> bool:
         return False
 
 
-def _recorder(args, checked, program, plant, name, learner):
+def _recorder(args, checked, program, plant, name, learner, first: int = 0):
     if args.no_record:
         return None
     if args.connect:
@@ -182,6 +209,9 @@ def _recorder(args, checked, program, plant, name, learner):
         target = "rerun+http://%s:%d/proxy" % DEFAULT_VIEWER
     else:
         target = f"{name}.rrd"
+    if first and target.endswith(".rrd") and Path(target).exists():
+        # a resumed run keeps the recording of the episodes before (a .rrd cannot be appended to)
+        target = str(Path(target).with_suffix(f".from-{first}.rrd"))
     from cbl.record import Recorder
 
     kw: dict[str, Any] = {}
@@ -196,10 +226,64 @@ def _recorder(args, checked, program, plant, name, learner):
 
 
 class _Collect(Observer):
-    """Keeps what --summary reports of each episode."""
+    """Keeps what --summary reports of each episode. With a summary file, each episode is also
+    appended to a journal beside it (``FILE.partial``, a JSON line an episode, written before
+    the progress is saved), so that the summary a --resume writes holds the killed run's
+    episodes too; the journal goes once the summary is written."""
 
-    def __init__(self) -> None:
+    def __init__(self, path: Path | None = None, first: int = 0) -> None:
+        self.path = path
         self.episodes: list[dict[str, Any]] = []
+        self._journal = None
+        if path is None:
+            return
+        from cbl.learn.store import write_atomic
+
+        journal = self._journal_path()
+        self.episodes = self._kept(first) if first else []
+        text = "".join(json.dumps(e) + "\n" for e in self.episodes)
+        write_atomic(journal, text.encode("utf-8"), "summary journal")
+        self._journal = open(journal, "a", encoding="utf-8")
+
+    def _journal_path(self) -> Path:
+        assert self.path is not None
+        return self.path.with_name(self.path.name + ".partial")
+
+    def _kept(self, first: int) -> list[dict[str, Any]]:
+        """The entries of the episodes before ``first``: from the journal of a run that did not
+        finish, else from the summary of one that did."""
+        assert self.path is not None
+        entries: list[Any] = []
+        journal = self._journal_path()
+        try:
+            if journal.is_file():
+                for line in journal.read_text(encoding="utf-8").splitlines():
+                    try:
+                        entries.append(json.loads(line))
+                    except ValueError:
+                        break  # the line the kill cut
+            elif self.path.is_file():
+                entries = json.loads(self.path.read_text(encoding="utf-8"))["episodes"]
+        except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError):
+            entries = entries if isinstance(entries, list) else []
+        return [e for e in entries if isinstance(e, dict) and isinstance(e.get("episode"), int)
+                and e["episode"] < first]
+
+    def save(self) -> None:
+        """The summary, atomically; its journal is then no longer needed."""
+        if self.path is None:
+            return
+        from cbl.learn.store import write_atomic
+
+        text = json.dumps({"episodes": self.episodes}, indent=2) + "\n"
+        write_atomic(self.path, text.encode("utf-8"), "summary")
+        self.close()
+        self._journal_path().unlink(missing_ok=True)
+
+    def close(self) -> None:
+        if self._journal is not None:
+            self._journal.close()
+            self._journal = None
 
     def on_episode_end(self, result, context) -> None:
         self.episodes.append({
@@ -214,16 +298,16 @@ class _Collect(Observer):
                  "reason": t.reason}
                 for t in result.result.transitions],
         })
-
-    def summary(self, records) -> dict[str, Any]:
-        return {"episodes": self.episodes}
+        if self._journal is not None:
+            self._journal.write(json.dumps(self.episodes[-1]) + "\n")
+            self._journal.flush()
 
 
 class _Bar:
     """A rich progress bar over episodes with the running reward."""
 
-    def __init__(self, total: int, label: str):
-        self.total, self.label = total, label
+    def __init__(self, total: int, label: str, first: int = 0):
+        self.total, self.label, self.first = total, label, first
         self.goals = 0
         self.rpt: list[float] = []
 
@@ -235,7 +319,7 @@ class _Bar:
                           TimeElapsedColumn(), TextColumn("{task.fields[info]}"),
                           console=Console(file=sys.stderr))
         self.p.__enter__()
-        self.task = self.p.add_task(self.label, total=self.total, info="")
+        self.task = self.p.add_task(self.label, total=self.total, completed=self.first, info="")
         return self
 
     def advance(self, rec) -> None:

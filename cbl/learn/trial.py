@@ -245,6 +245,15 @@ _FILES = {"file_hash": "the program's file", "imports_hash": "a file it imports"
           "robot_hash": "the robot's robot.toml or the plant's model files"}
 
 
+def check_resume(checkpoint: Path, plan: Plan, params: RunParams | None = None) -> dict[str, Any]:
+    """The trial saved at ``checkpoint``, if ``plan`` run with ``params`` may resume it; else a
+    CblDataError saying why not (what a caller checks before it opens anything else)."""
+    doc = load_trial(checkpoint)
+    wanted = replace(plan, params=params_text(params or RunParams()))
+    _check_resumable(checkpoint, doc["plan"], plan_json(wanted))
+    return doc
+
+
 def run_trial(
     checked: CheckedProgram,
     plan: Plan,
@@ -269,8 +278,7 @@ def run_trial(
     records: list[EpisodeRecord] = []
     plan = replace(plan, params=params_text(params or RunParams()))
     if resume and checkpoint is not None and checkpoint.exists():
-        doc = load_trial(checkpoint)
-        _check_resumable(checkpoint, doc["plan"], plan_json(plan))
+        doc = check_resume(checkpoint, plan, params)
         records = [EpisodeRecord(**r) for r in doc["records"]]
         saved = learner_from_policy(checked, doc["policy"], rng)
         learner.table, learner.procedural, learner.memory = saved.table, saved.procedural, saved.memory
