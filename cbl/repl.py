@@ -95,7 +95,8 @@ class Repl:
         stripped = line.strip()
         name, _, rest = stripped.partition(" ")
         arg = rest.strip()
-        column = line.index(arg) + 1 if arg else len(line) + 1
+        after = line.index(name) + len(name)  # the argument, not a letter of the command's name
+        column = line.index(arg, after) + 1 if arg else len(line) + 1
         label = self.session.next_label() if typed else "<command line>"
         find(name).handler(self, Typed(arg, line, column, label))
 

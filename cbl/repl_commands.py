@@ -63,8 +63,8 @@ def _scene(repl: "Repl", t: Typed) -> None:
             repl.say(f"  {name:<{width}}  {sc.doc}".rstrip())
         return
     parts = t.arg.split()
-    if len(parts) > 2 or (len(parts) == 2 and not parts[1].lstrip("-").isdigit()):
-        raise CblUsageError("usage: :scene NAME [SEED]")
+    if len(parts) > 2 or (len(parts) == 2 and not parts[1].isdigit()):
+        raise CblUsageError("usage: :scene NAME [SEED] (a seed is a whole number 0 or more)")
     seed = int(parts[1]) if len(parts) == 2 else None
     repl.say(repl.live.reset(robot, parts[0], seed))
 
@@ -78,6 +78,8 @@ def _run(repl: "Repl", t: Typed) -> None:
         checked = session.checked
     else:
         name = f"_repl_{session.inputs}"
+        while name in session.checked.programs or name in session.checked.potentials:
+            name += "_"  # a user's own program of that name
         checked = session.with_action(what, t.label, t.line, t.column, name)
         report = repl.live.run(checked, name, action=True)
         for key, symbol in action_symbols(report, checked):
@@ -129,11 +131,13 @@ def _record(repl: "Repl", t: Typed) -> None:
 
 def _help(repl: "Repl", t: Typed) -> None:
     if t.arg:
-        cmd = COMMANDS.get(":" + t.arg.lstrip(":"))
+        name = ":" + t.arg.lstrip(":")
+        cmd = COMMANDS.get(ALIASES.get(name, name))
         if cmd is None:
-            raise CblUsageError(f"no command :{t.arg.lstrip(':')}"
-                                f"{did_you_mean(t.arg.lstrip(':'), [c[1:] for c in COMMANDS])}")
-        repl.say(f"{cmd.usage}\n    {cmd.doc}")
+            raise CblUsageError(f"no command {name}"
+                                f"{did_you_mean(name[1:], [c[1:] for c in [*COMMANDS, *ALIASES]])}")
+        also = [a for a, c in ALIASES.items() if COMMANDS[c] is cmd]
+        repl.say(f"{cmd.usage}\n    {cmd.doc}" + (f"\n    (also {', '.join(also)})" if also else ""))
         return
     repl.say("Type declarations (potential ..., program name { ... }) to add them; they are "
              "checked at once.\nCommands:")

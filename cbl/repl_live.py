@@ -114,6 +114,8 @@ class Live:
         observers: list[Any] = [RunPrinter(self.write, quiet=(program,) if action else ())]
         recorder = self._recorder(checked, program)
         if recorder is not None:
+            if action:
+                recorder.actions[program] = checked.programs[program].actions[0].text
             observers.append(recorder)
         from cbl.plants import run_params
 

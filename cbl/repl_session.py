@@ -21,7 +21,7 @@ from cbl.lang import ast
 from cbl.lang.checked import CheckedProgram
 from cbl.lang.load import check_text, load_program
 from cbl.lang.parse import parse
-from cbl.repl_lexer import CLOSERS, OPENERS, PUNCT, bracket_depth, tokens
+from cbl.repl_lexer import CLOSERS, COMMENT, OPENERS, PUNCT, bracket_depth, tokens
 
 ROOT = "<repl>"  # the composed text's name while checking; users never see it
 _AT = re.compile(re.escape(ROOT) + r":(\d+):(\d+)")
@@ -118,15 +118,20 @@ class Session:
         ``column`` (1-based) of input ``line``, where errors point."""
         _check_action_text(action, label, line, column)
         tail = _ACTION_TAIL
-        extra = f"{_ACTION_HEAD % name}\n{action}\n{tail}{action}{_ACTION_END}"
+        # each copy of the action ends its line, so that a comment typed after it ends there
+        extra = f"{_ACTION_HEAD % name}\n{action}\n{tail}{action}\n{_ACTION_END}"
 
         def place(err: CblError, local_line: int) -> CblError | None:
+            err = _without_name(err, name)
             col = err.span.column if err.span else 1
-            if local_line == 3 and col > len(tail):
-                col -= len(tail)
-            elif local_line != 2:
-                col = 1
-            return _moved(err, Span(label, 1, col + column - 1), line)
+            if local_line == 2 or (local_line == 3 and col > len(tail)):
+                col -= len(tail) if local_line == 3 else 0
+                return _moved(err, Span(label, 1, col + column - 1), line)
+            if local_line > 2:  # past the action: it is incomplete (the wrapper's brace came next)
+                message = err.message.replace("unexpected '}'", "the action ends too soon", 1)
+                end = len(_code_of(action)) + 1
+                return _moved(err, Span(label, 1, end + column - 1), line, message)
+            return _moved(err, Span(label, 1, column), line)
 
         return self._check(self.file, self.entries, extra, place)
 
@@ -224,6 +229,23 @@ def _name(d: ast.Decl) -> str:
     kind = {ast.RobotDecl: "robot", ast.PotentialDecl: "potential",
             ast.ProgramDecl: "program"}.get(type(d), "experiment")
     return f"{kind} {d.name.text}"  # type: ignore[union-attr]
+
+
+def _without_name(err: CblError, name: str) -> CblError:
+    """``err`` without the one-action program's own name among the names it lists."""
+    message = re.sub(rf"(, )?\b{re.escape(name)}\b(, )?", lambda m: ", " if m.group(1) and m.group(2)
+                     else "", err.message)
+    return err if message == err.message else _moved(err, err.span, err.source, message)
+
+
+def _code_of(action: str) -> str:
+    """The action as typed without a trailing comment or blanks."""
+    code = ""
+    for kind, text in tokens(action):
+        if kind == COMMENT:
+            break
+        code += text
+    return code.rstrip()
 
 
 def _check_action_text(action: str, label: str, line: str, column: int) -> None:

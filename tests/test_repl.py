@@ -91,6 +91,26 @@ def test_run_errors_point_into_the_command_line():
     assert "error: usage: :run PROGRAM-OR-ACTION" in lines
 
 
+def test_run_errors_name_what_was_typed_not_the_program_the_action_runs_in():
+    """:run ACTION runs the action in a one-action program of the REPL's own: its name stays out
+    of the messages, a comment after the action is a comment, an action cut short is said so
+    at its end, and a caret points at the argument even when its text is in ':run'."""
+    status, out, err = repl_run([":run reach(x_sat, arm)   # to the target", ":run r",
+                                 ":run reach(x_sat, arm) <|", ":run nope"])
+    assert "reach(x_sat, arm): 1" in out
+    lines = err.splitlines()
+    assert lines[0].startswith("<repl:2>:1:6: error: unknown program 'r'"), lines
+    assert lines[2] == "         ^"
+    assert lines[3] == "<repl:3>:1:26: error: the action ends too soon; expected an action", lines
+    assert "_repl" not in err and "'}'" not in err
+
+
+def test_a_program_named_as_the_repls_own_does_not_clash():
+    program = "program _repl_2 { actions { reach(x_sat, arm) } state (reach) policy { (_) => reach } limit 1 }"
+    status, out, err = repl_run([program, ":run reach(x_sat, arm)", ":run _repl_2"])
+    assert err == "" and "defined program _repl_2" in out and "reach(x_sat, arm): 1" in out
+
+
 def test_help_and_quit_stop_reading():
     status, out, err = repl_run([":help", ":quit", "potential never : x -> thta = quadratic()"])
     assert ":run PROGRAM|ACTION" in out and ":quit" in out

@@ -60,6 +60,9 @@ def test_help_and_aliases():
     assert ":run PROGRAM|ACTION\n    run a program, or one action" in out
     assert out.count("Commands:") == 1  # :h, then :q stopped reading
     assert "error: no command :frob" in err
+    out, err, _ = session([":help q", ":help exit", ":help ?"])
+    assert err == "" and out.count(":quit\n    leave") == 2 and "(also :q, :exit)" in out
+    assert ":help [COMMAND]\n    this help\n    (also :h, :?)" in out
     assert set(ALIASES.values()) <= set(COMMANDS)
 
 

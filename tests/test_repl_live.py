@@ -106,6 +106,11 @@ def test_recording_the_runs(tmp_path):
     _, pred = rec[P.controller("reach(x_sat, arm)", "predicate")].scalars()
     assert pred[-1] == 1.0
     assert {"/log/reach_touch", "/log/saccade_track"} <= set(rec.entities)
+    # the one-action run is logged as the action, not as the REPL's program that ran it
+    assert not any("_repl" in e for e in rec.entities)
+    actions = [str(t[0]) for t in rec["/log/actions"].values("TextLog:text")]
+    assert actions[0].startswith("reach(x_sat, arm)") and actions[0].endswith(" runs")
+    assert actions[1].startswith("reach(x_sat, arm): settled after"), actions
     episodes = rec["/log/episode"].values("TextLog:text")
     assert any("scene hidden" in str(e) for e in episodes)  # :scene starts a new episode
 

@@ -71,6 +71,9 @@ class Recorder(Observer):
             raise CblUsageError(f"record every N ticks needs N >= 1, not {every!r}")
         self.tick_every = every
         self.checked, self.program, self.plant = checked, program, plant
+        # programs that stand for one action run on its own (the REPL's `:run ACTION`), by the
+        # action's text: logged as that action, with no policy graph and no program end
+        self.actions: dict[str, str] = {}
         self.target = os.fspath(rec_target)
         self.kind = kind_of(rec_target)
         self.flush_rows, self.flush_seconds = flush_rows, flush_seconds
@@ -102,6 +105,8 @@ class Recorder(Observer):
         self._sync()
         if not self._drawn:  # a run without episodes (the REPL)
             self._draw()
+        if program in self.actions:
+            return
         graph = self._graph(program)
         if graph.visit(state):
             self._log_graph(program)
@@ -111,6 +116,9 @@ class Recorder(Observer):
                         binding: Binding) -> None:
         self._sync()
         bound = f"  [{', '.join(f'{s} -> {e}' for s, e in binding)}]" if binding else ""
+        if program in self.actions:
+            self._text(P.path(P.LOG, "actions"), f"{action}{bound} runs")
+            return
         self._text(P.path(P.LOG, program), f"{'  ' * depth}{state_label(state)}: {action}{bound}")
         if depth == 0 and self.learning.q_values is not None:
             self._text(f"{P.LOG}/q", q_text(state, self.learning.q_values(state)))
@@ -127,6 +135,11 @@ class Recorder(Observer):
 
     def on_transition(self, t: Transition) -> None:
         self.clock.at_time(t.time)
+        action = self.actions.get(t.program)
+        if action is not None:
+            self._text(P.path(P.LOG, "actions"), f"{action}: {t.reason} after {t.ticks} ticks")
+            self._maybe_flush()
+            return
         self._graph(t.program).transition(t)
         self._log_graph(t.program)
         reward = f" reward {t.reward:g}" if t.reward else ""
@@ -140,6 +153,8 @@ class Recorder(Observer):
                    rr.TextLogLevel.WARN)
 
     def on_program_end(self, result: ProgramResult, depth: int) -> None:
+        if result.program in self.actions:
+            return
         self._sync()
         self._text(P.path(P.LOG, result.program),
                    f"{'  ' * depth}{result.program} ends: {result.outcome}, predicate "
