@@ -58,6 +58,7 @@ class Repl:
         """What the command line asked for before the first line."""
         if file is not None:
             self.command(f":load {file}", typed=False)
+            self.live.check_start_scene(self.session.checked.robot)
         if record is not None:
             self.command(f":record {record}", typed=False)
 

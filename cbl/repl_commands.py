@@ -50,6 +50,7 @@ def _load(repl: "Repl", t: Typed) -> None:
 
 
 def _check(repl: "Repl", t: Typed) -> None:
+    _no_argument(t, ":check")
     c = repl.session.check()
     repl.say(f"ok: {_summary(c)}")
 
@@ -92,6 +93,7 @@ def _run(repl: "Repl", t: Typed) -> None:
 
 
 def _state(repl: "Repl", t: Typed) -> None:
+    _no_argument(t, ":state")
     for line in repl.live.state_lines(repl.session.checked):
         repl.say(line)
 
@@ -148,6 +150,7 @@ def _help(repl: "Repl", t: Typed) -> None:
 
 
 def _quit(repl: "Repl", t: Typed) -> None:
+    _no_argument(t, ":quit")
     repl.done = True
 
 
@@ -178,6 +181,11 @@ def _needs(t: Typed, usage: str) -> str:
     if not t.arg:
         raise CblUsageError(f"usage: {usage}")
     return t.arg
+
+
+def _no_argument(t: Typed, usage: str) -> None:
+    if t.arg:
+        raise CblUsageError(f"usage: {usage} (it takes no argument)")
 
 
 def _path(arg: str) -> str:

@@ -67,6 +67,11 @@ class Live:
             self._reset(self.first_scene, None)
         return self.plant
 
+    def check_start_scene(self, robot: Robot | None) -> None:
+        """``--scene`` against the robot of the file named on the command line, at once."""
+        if robot is not None and self.first_scene is not None:
+            _check_scene(robot, self.first_scene, "--scene: ")
+
     def reset(self, robot: Robot, scene: str | None, seed: int | None = None) -> str:
         """Reset the plant into ``scene``; the seed defaults to a new one per reset."""
         if scene is not None:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -84,7 +84,7 @@ class Session:
         if not new:
             return Declared((), ())
         keys = {k for e in new for k in e.keys}
-        kept = [e for e in self.entries if not keys & set(e.keys)]
+        kept = [k for e in self.entries if (k := _without(e, keys)) is not None]
         old = {k for e in self.entries for k in e.keys}
         self.checked = self._check(self.file, kept + new)
         self.entries = kept + new
@@ -209,6 +209,28 @@ def _entries(decls: Sequence[ast.Decl], text: str, label: str) -> list[Entry]:
         out.append(Entry(tuple(_key(d) for d in g), tuple(_name(d) for d in g),
                          "\n".join(lines[first - 1:last]), label, text, first))
     return out
+
+
+def _without(entry: Entry, keys: set[str]) -> Entry | None:
+    """``entry`` without its declarations of ``keys`` (their text blanked, so that the lines
+    and columns of the others stay where they were typed); None when nothing is left."""
+    if not keys & set(entry.keys):
+        return entry
+    lines = entry.text.split("\n")
+    for d in parse(entry.text, entry.label).decls:
+        if _key(d) not in keys:
+            continue
+        sp = d.span
+        for n in range(sp.line, max(sp.end_line, sp.line) + 1):
+            line = lines[n - 1]
+            lo = sp.column - 1 if n == sp.line else 0
+            hi = sp.end_column - 1 if n == sp.end_line else len(line)
+            lines[n - 1] = line[:lo] + " " * (hi - lo) + line[hi:]
+    rest = [(k, name) for k, name in zip(entry.keys, entry.names) if k not in keys]
+    if not rest:
+        return None
+    return replace(entry, keys=tuple(k for k, _ in rest), names=tuple(n for _, n in rest),
+                   text="\n".join(lines))
 
 
 def _end_line(d: ast.Decl) -> int:

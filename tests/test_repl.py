@@ -91,6 +91,17 @@ def test_run_errors_point_into_the_command_line():
     assert "error: usage: :run PROGRAM-OR-ACTION" in lines
 
 
+def test_a_declaration_goes_on_over_lines_outside_brackets_as_in_a_file():
+    """A newline is white space (LANGUAGE.md s.1): `potential p` alone on a line goes on at the
+    next; a blank line ends an unfinished one, and its error points at its end."""
+    status, out, err = repl_run(["potential p2", "    : x -> theta = quadratic()", "program q",
+                                 "{ actions { p2(x_sat, arm) } state (p2) policy { (_) => p2 } limit 1 }",
+                                 ":run q", "potential broken", ""])
+    assert "defined potential p2" in out and "defined program q" in out and "q: " in out
+    assert err.splitlines()[:3] == ["<repl:4>:1:17: error: unexpected end of file; expected ':'",
+                                    "    potential broken", "                    ^"], err
+
+
 def test_run_errors_name_what_was_typed_not_the_program_the_action_runs_in():
     """:run ACTION runs the action in a one-action program of the REPL's own: its name stays out
     of the messages, a comment after the action is a comment, an action cut short is said so
@@ -220,7 +231,8 @@ def test_mujoco_and_rerun_are_imported_only_when_used():
 
 
 def test_cbl_repl_usage_errors():
-    for args in (["nothere.cbl"], ["--action-ticks", "0"], ["--plant", "nope"]):
+    for args in (["nothere.cbl"], ["--action-ticks", "0"], ["--plant", "nope"], ["--seed", "-1"],
+                 [str(PLANAR), "--plant", "planar", "--scene", "nowhere"]):
         p = _cbl(*args)
         out, err = p.communicate("", timeout=60)
         assert p.returncode == 2, (args, err)

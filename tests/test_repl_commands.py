@@ -63,6 +63,8 @@ def test_help_and_aliases():
     out, err, _ = session([":help q", ":help exit", ":help ?"])
     assert err == "" and out.count(":quit\n    leave") == 2 and "(also :q, :exit)" in out
     assert ":help [COMMAND]\n    this help\n    (also :h, :?)" in out
+    out, err, repl = session([":state now", ":check it", ":quit now"])
+    assert err.count("(it takes no argument)") == 3 and not repl.done
     assert set(ALIASES.values()) <= set(COMMANDS)
 
 

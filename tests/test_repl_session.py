@@ -76,6 +76,18 @@ def test_redefinition_replaces_and_is_checked_with_its_users(session):
     assert session.checked.potentials["foo"].cit == "x"
 
 
+def test_redefinition_replaces_only_its_own_declaration_of_a_shared_line(session):
+    session.declare(f"{FOO}   potential bar : x -> theta = quadratic()", session.next_label())
+    done = session.declare("potential foo : x -> theta = quadratic(reference = 1.0)",
+                           session.next_label())
+    assert done.replaced == ("potential foo",)
+    assert {"foo", "bar"} <= set(session.checked.potentials)
+    session.declare(P_FOO.replace("foo", "bar"), session.next_label())  # bar is still there
+    done = session.declare("potential bar : x -> theta = quadratic(reference = 2.0)",
+                           session.next_label())
+    assert done.replaced == ("potential bar",) and session.checked.potentials["foo"].params["reference"] == 1.0
+
+
 def test_a_name_of_the_file_cannot_be_redeclared(session):
     lines = errors(session.declare, "potential reach : x -> theta = quadratic()", "<repl:1>")
     assert "already declared (at " in lines[0] and "planar.cbl:4:1" in lines[0]

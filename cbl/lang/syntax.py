@@ -50,6 +50,18 @@ def parse_tree(text: str, path: str) -> Tree:
     return tree
 
 
+def ends_too_soon(text: str) -> bool:
+    """Whether ``text`` is the beginning of declarations that go on: its parse fails at the end
+    of the text and nowhere before (what a REPL reads on for)."""
+    try:
+        parser().parse(text)
+    except UnexpectedToken as e:
+        return e.token.type == "$END"
+    except LarkError:
+        return False
+    return False
+
+
 def _position(e: UnexpectedInput, text: str) -> int:
     pos = getattr(e, "pos_in_stream", None)
     if isinstance(e, UnexpectedToken) and e.token.type == "$END":
