@@ -33,6 +33,17 @@ def test_check_clean_exits_0(programs_dir, capsys):
     assert "reach_touch.cbl: ok" in capsys.readouterr().out
 
 
+def test_a_byte_order_mark_is_not_part_of_the_program(tmp_path, programs_dir, capsys):
+    """Editors on Windows start UTF-8 files with one; check and fmt read past it."""
+    f = tmp_path / "bom.cbl"
+    f.write_bytes(b"\xef\xbb\xbf" + (programs_dir / "reach_touch.cbl").read_bytes())
+    (tmp_path / "robots").symlink_to(programs_dir.parent / "robots")
+    for name in ("saccade_track.cbl",):
+        (tmp_path / name).write_bytes((programs_dir / name).read_bytes())
+    assert main(["check", str(f)]) == 0, capsys.readouterr().err
+    assert main(["fmt", "--check", str(f)]) == 0, capsys.readouterr()
+
+
 def test_check_errors_exit_1_with_every_error_and_caret(bad_file, capsys):
     assert main(["check", str(bad_file)]) == 1
     err = capsys.readouterr().err.splitlines()

@@ -212,3 +212,20 @@ def test_a_trial_file_of_policy_format_1_is_refused_naming_the_file(tmp_path):
         load_trial(f)
     assert e.value.message.startswith(f"{f}: procedural.actions.touch(f, hand) <| reach(x, arm)")
     assert "format 1" in e.value.message and "\n" not in e.value.message
+
+
+def test_saved_files_get_the_mode_open_would_give_them(tmp_path):
+    """Not mkstemp's 0600: a results folder shared with others stays readable to them."""
+    import os
+
+    from cbl.learn.store import write_atomic
+
+    old = os.umask(0o022)
+    try:
+        write_atomic(tmp_path / "a.json", b"{}")
+        os.umask(0o077)
+        write_atomic(tmp_path / "b.json", b"{}")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "a.json").stat().st_mode & 0o777 == 0o644
+    assert (tmp_path / "b.json").stat().st_mode & 0o777 == 0o600

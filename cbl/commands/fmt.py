@@ -29,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
     status = 0
     for path in existing_files(args.files):
         try:
-            text = path.read_text(encoding="utf-8")
+            text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is dropped
         except UnicodeDecodeError:
             print(f"{path}: not UTF-8 text", file=sys.stderr)
             status = 1

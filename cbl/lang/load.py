@@ -25,7 +25,7 @@ def load_program(path: str | os.PathLike) -> CheckedProgram:
     display = os.fspath(path)
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_text(encoding="utf-8-sig")  # a byte-order mark is not text
     except (OSError, UnicodeDecodeError) as e:
         raise ErrorList([CblSyntaxError(f"{display}: cannot read: {_why(e)}")]) from None
     loader.add(text, display, p.resolve().parent, p.resolve())
@@ -80,7 +80,7 @@ class _Loader:
                                             f"({target})", d.path.span))
         else:
             try:
-                text = target.read_text(encoding="utf-8")
+                text = target.read_text(encoding="utf-8-sig")
             except (OSError, UnicodeDecodeError) as e:
                 self.errors.append(CblTypeError(f"cannot import \"{d.path.value}\": {_why(e)}",
                                                 d.path.span))

@@ -131,6 +131,8 @@ def write_atomic(path: Path, data: bytes, what: str = "policy file") -> None:
     except OSError as e:
         raise CblDataError(f"{path}: cannot write the {what}: {e.strerror or e}") from None
     try:
+        if hasattr(os, "fchmod"):  # as open() would make it, not mkstemp's 0600
+            os.fchmod(fd, _new_file_mode())
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
@@ -145,6 +147,19 @@ def write_atomic(path: Path, data: bytes, what: str = "policy file") -> None:
             raise CblDataError(f"{path}: cannot write the {what}: {e.strerror or e}") from None
         raise
     _fsync_folder(folder)
+
+
+def _new_file_mode() -> int:
+    """0666 less the process's umask (read without changing it where /proc says it)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return 0o666 & ~int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)  # elsewhere: read it by setting it, and put it back at once
+    os.umask(mask)
+    return 0o666 & ~mask
 
 
 def _fsync_folder(folder: Path) -> None:
