@@ -69,6 +69,23 @@ def test_a_reference_run_lends_its_optimum_and_is_checked_before_any_trial(tmp_p
     assert missing.returncode == 2 and "not a curves.csv" in missing.stderr
 
 
+def test_a_stopped_run_is_not_started_over_without_resume(tmp_path):
+    """Its unfinished trials are what --resume continues: the same command without it refuses
+    to replace them (a finished run's trials are replaced)."""
+    out = tmp_path / "o"
+    assert _learn("--out", out).returncode == 0
+    trial = out / "trials" / "planar_staged" / "trial-001.json"
+    doc = json.loads(trial.read_text())
+    doc["done"], doc["records"], doc["greedy"] = False, doc["records"][:4], []  # as a stop leaves it
+    trial.write_text(json.dumps(doc))
+    again = _learn("--out", out)
+    assert again.returncode == 2 and "1 unfinished trial(s) (planar_staged/trial-001.json)" in again.stderr
+    assert json.loads(trial.read_text()) == doc
+    assert _learn("--out", out, "--resume").returncode == 0
+    assert json.loads(trial.read_text())["done"]
+    assert _learn("--out", out).returncode == 0
+
+
 def test_a_resume_that_fails_leaves_the_earlier_results_as_they_were(tmp_path):
     """A resume whose trials were saved for another plan fails each trial with one line, and
     writes no report: the earlier run's curves, summary and figure stay, not a report of trial

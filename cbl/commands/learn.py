@@ -68,6 +68,10 @@ def run(args: argparse.Namespace) -> int:
         raise CblUsageError(f"--out {out}: {e.strerror}") from None
     from cbl.learn.experiment import jobs_for, run_jobs
 
+    if not args.resume:
+        _refuse_to_replace_unfinished(out, {n: args.trials or checked.experiments[n].trials
+                                            for n in names})
+
     # the report is of this run's trials: a trial that failed (a checkpoint saved for another
     # plan, a plant error) is left out, and what its file holds is not read as this run's
     docs: dict[str, list[dict[str, Any]]] = {}
@@ -131,3 +135,25 @@ class _progress:
     def __exit__(self, *exc: object) -> None:
         self.p.__exit__(*exc)
 
+
+def _refuse_to_replace_unfinished(out: Path, trials: dict[str, int]) -> None:
+    """Without --resume a run starts its trials over, replacing their files: not those of a
+    run that was stopped, which --resume would continue (a finished trial is replaced)."""
+    from cbl.errors import CblDataError
+    from cbl.learn.experiment import trial_path
+    from cbl.learn.trial import load_trial
+
+    unfinished = []
+    for name, n in trials.items():
+        for t in range(n):
+            path = trial_path(out, name, t)
+            if path.is_file():
+                try:
+                    if not load_trial(path)["done"]:
+                        unfinished.append(f"{name}/{path.name}")
+                except CblDataError:
+                    pass  # not a trial that could go on: it is replaced
+    if unfinished:
+        shown = ", ".join(unfinished[:3]) + (f" and {len(unfinished) - 3} more" if len(unfinished) > 3 else "")
+        raise CblUsageError(f"--out {out} holds {len(unfinished)} unfinished trial(s) ({shown}): "
+                            "--resume continues them; to start over, remove them or use another --out")
