@@ -8,6 +8,7 @@ as plain dictionaries for that plant to interpret.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -209,6 +210,8 @@ class _Reader(Tables):
             raise self.fail(key, "must be a number or a list of numbers")
         if n is not None and len(v) != n:
             raise self.fail(key, f"must have {n} numbers, not {len(v)}")
+        if not all(math.isfinite(x) for x in v):
+            raise self.fail(key, "must be finite numbers (not nan or inf)")
         return tuple(float(x) for x in v)
 
     def range(self, raw: Mapping[str, Any], key: str, n: int) -> Range:
@@ -313,9 +316,12 @@ class _Reader(Tables):
             k = f"scenes.{self.ident(n, 'scenes')}"
             if not isinstance(v, dict):
                 raise self.fail(k, "must be a table")
+            radius = self.range(v, f"{k}.radius", 1)
+            if radius.low[0] <= 0.0:
+                raise self.fail(f"{k}.radius", "must be above 0 m")
             scenes[n] = SceneDef(
                 n,
-                self.range(v, f"{k}.radius", 1),
+                radius,
                 self.range(v, f"{k}.position", 3),
                 self.range(v, f"{k}.velocity", 3) if "velocity" in v else Range((0.0,) * 3, (0.0,) * 3),
                 str(v.get("doc", "")),

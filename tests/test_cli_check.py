@@ -44,6 +44,16 @@ def test_a_byte_order_mark_is_not_part_of_the_program(tmp_path, programs_dir, ca
     assert main(["fmt", "--check", str(f)]) == 0, capsys.readouterr()
 
 
+def test_brackets_nested_past_reading_are_an_error_not_a_crash(tmp_path, capsys):
+    f = tmp_path / "deep.cbl"
+    f.write_text("robot dexter\npotential reach : x -> theta = quadratic()\n"
+                 "program p { actions { " + "(" * 2000 + "reach(x, arm)" + ")" * 2000
+                 + " } state (reach) policy { (_) => reach } }\n")
+    for command in ("check", "fmt"):
+        assert main([command, str(f)]) == 1
+        assert f"{f}:1:1: error: brackets nested too deeply to read" in capsys.readouterr().err
+
+
 def test_check_errors_exit_1_with_every_error_and_caret(bad_file, capsys):
     assert main(["check", str(bad_file)]) == 1
     err = capsys.readouterr().err.splitlines()

@@ -67,6 +67,10 @@ def test_a_reference_run_lends_its_optimum_and_is_checked_before_any_trial(tmp_p
     assert not (tmp_path / "bad").exists()  # refused before anything was made
     missing = _learn("--out", tmp_path / "bad", "--reference", tmp_path / "nowhere.csv")
     assert missing.returncode == 2 and "not a curves.csv" in missing.stderr
+    short = tmp_path / "short.csv"
+    short.write_text("condition,episode,mean,spread,trials\nstaged,0,0.3\n")
+    cut = _learn("--out", tmp_path / "bad", "--reference", short)
+    assert cut.returncode == 2 and "not a curves.csv" in cut.stderr and "internal" not in cut.stderr
 
 
 def test_a_stopped_run_is_not_started_over_without_resume(tmp_path):

@@ -164,6 +164,7 @@ def edited(fn) -> str:
     (edited(lambda d: d["procedural"]["actions"]["reach(x, arm)"]["tree"]["left"].__setitem__(0, 0)),
      "children"),
     (edited(lambda d: d.update(references=[1])), "references: must be an object"),
+    (edited(lambda d: d["meta"].update(robot=5)), "policy.meta.robot: must be a string"),
     (json.dumps(learned()).replace('"alpha": 0.1', '"alpha": NaN'), "NaN is not a number"),
 ])
 def test_corrupt_or_forged_files_are_one_line_errors(tmp_path, data, words):
@@ -229,3 +230,31 @@ def test_saved_files_get_the_mode_open_would_give_them(tmp_path):
         os.umask(old)
     assert (tmp_path / "a.json").stat().st_mode & 0o777 == 0o644
     assert (tmp_path / "b.json").stat().st_mode & 0o777 == 0o600
+
+
+def test_a_policy_is_checked_against_the_program_and_robot_it_is_loaded_for():
+    """Its Q-table's states are the program's, its robot is the program's, and the resources
+    its procedural policy binds are that robot's: a policy of another program or robot is one
+    clear error, not a run that binds resources the robot lacks."""
+    from cbl.lang.load import load_program
+    from cbl.learn.trial import learner_from_policy
+
+    checked = load_program(Path(__file__).parents[1] / "programs" / "reach_touch.cbl")
+    n = len(checked.programs["reach_touch"].actions)
+    rng = np.random.default_rng(0)
+
+    def policy(state, **meta):
+        q = QTable(n, 0.1, 0.8, 0.2, rng)
+        q.update(state, 0, 1.0, state, True)
+        return make_policy(program="reach_touch", file_hash=source_hash(SOURCE), seed=0,
+                           episodes=1, qtable=q.to_json(), **meta)
+
+    assert learner_from_policy(checked, policy(("X", "0", "-"), robot="dexter"), rng).table
+    for state in (("1", "1"), ("left", "small", "still"), ("Z", "Z", "Z")):
+        with pytest.raises(CblDataError, match="cannot be in; its states are"):
+            learner_from_policy(checked, policy(state), rng)
+    with pytest.raises(CblDataError, match="learned on robot 'planar'; this program runs on 'dexter'"):
+        learner_from_policy(checked, policy(("X", "0", "-"), robot="planar"), rng)
+    planar = robot_by_name("planar")
+    with pytest.raises(CblDataError, match="arm_left, arm_right, arm_both: not a resource of robot .planar."):
+        ProceduralPolicy.from_json(learned()["procedural"], planar, rng)

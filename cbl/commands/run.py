@@ -71,8 +71,16 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     rng = np.random.default_rng([plan.seed, plan.trial])
-    learner = (learner_from_policy(checked, load_policy(args.policy), rng) if args.policy
-               else new_learner(checked, plan.program, rng))
+    if args.policy:
+        from cbl.errors import CblDataError
+
+        try:
+            learner = learner_from_policy(checked, load_policy(args.policy), rng)
+        except CblDataError as e:
+            where = str(args.policy)
+            raise e if e.message.startswith(where) else CblDataError(f"{where}: {e.message}") from None
+    else:
+        learner = new_learner(checked, plan.program, rng)
     if learner.program.name != plan.program:
         raise CblUsageError(f"--policy is for program '{learner.program.name}', not '{plan.program}'")
     plant = make_plant(args.plant, checked.robot, **options)

@@ -27,6 +27,9 @@ def parse(text: str, path: str = "<string>") -> ast.Module:
     builder = _ToAst(path)
     try:
         decls = builder.transform(tree)
+    except RecursionError:
+        raise ErrorList([CblSyntaxError("brackets nested too deeply to read", Span(path, 1, 1),
+                                        text)]) from None
     except VisitError as e:  # a bug in a transformer method, never the user's input
         raise CblSyntaxError(f"internal parser error: {e.orig_exc}") from e
     except LarkError as e:

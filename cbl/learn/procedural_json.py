@@ -99,6 +99,14 @@ def policy_from_json(cls: type[ProceduralPolicy], d: Any, robot: Robot,
     if v["columns"] != p.encoder.columns:
         raise jc.fail(f"{where}.columns", f"do not match robot '{robot.name}''s features "
                       f"({', '.join(p.encoder.columns)})")
+    resources = {*robot.sensors, *robot.effectors}
+    for key, m in v["models"].items():
+        for i, slot in enumerate(m.choices.slots):
+            strange = [r for r in slot.candidates if r not in resources]
+            if strange:
+                raise jc.fail(f"{where}.actions.{key}.slots[{i}].candidates",
+                              f"{', '.join(strange)}: not a resource of robot '{robot.name}' "
+                              "(the policy was learned on another robot?)")
     p.seed = v["seed"]
     p.models = v["models"]
     return p

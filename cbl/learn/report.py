@@ -142,7 +142,8 @@ def _reference_curve(path: str) -> Curve:
         for r in rows:
             by.setdefault(r["condition"], []).append(
                 (int(r["episode"]), float(r["mean"]), float(r["spread"]), int(r["trials"])))
-    except (OSError, KeyError, ValueError) as e:
+    except (OSError, KeyError, ValueError, TypeError, UnicodeDecodeError, csv.Error) as e:
+        # (a short row leaves None in its missing columns: TypeError)
         raise CblUsageError(f"--reference {path}: not a curves.csv ({e})") from None
     if not by:
         raise CblUsageError(f"--reference {path}: no rows")

@@ -76,6 +76,8 @@ def load_policy(path: str | Path) -> dict[str, Any]:
         d = json.loads(raw.decode("utf-8"), parse_constant=_no_constant)
     except UnicodeDecodeError:
         raise CblDataError(f"{path}: not a CBL policy file (not UTF-8 text)") from None
+    except RecursionError:
+        raise CblDataError(f"{path}: not a CBL policy file (nested too deeply)") from None
     except (json.JSONDecodeError, ValueError) as e:
         raise CblDataError(f"{path}: not a CBL policy file (not JSON: {e})") from None
     try:
@@ -102,6 +104,8 @@ def validate_policy(d: Any, where: str = "policy") -> dict[str, Any]:
             jc.integer(v, f"{where}.meta.{k}", 0)
         else:
             jc.string(v, f"{where}.meta.{k}")
+    if "robot" in meta:  # the robot it was learned on (cbl query reads it)
+        jc.string(meta["robot"], f"{where}.meta.robot")
     if jc.key(d, "qtable", where) is not None:
         validate_qtable(d["qtable"], "qtable")
     if jc.key(d, "procedural", where) is not None:

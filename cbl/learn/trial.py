@@ -155,17 +155,34 @@ def learner_from_policy(checked: CheckedProgram, policy: Mapping[str, Any],
     if name not in checked.programs:
         raise CblDataError(f"the policy is for program '{name}', which this file does not declare")
     prog = checked.programs[name]
+    robot = policy["meta"].get("robot")
+    if robot is not None and checked.robot is not None and robot != checked.robot.name:
+        raise CblDataError(f"the policy was learned on robot '{robot}'; this program runs on "
+                           f"'{checked.robot.name}'")
     table = None
     if policy.get("qtable") is not None:
         table = QTable.from_json(policy["qtable"], rng, start=starting_policy(prog))
         if table.n_actions != len(prog.actions):
             raise CblDataError(f"the policy's Q-table has {table.n_actions} actions; "
                                f"program '{name}' has {len(prog.actions)}")
+        _check_states(table, prog)
     proc = None
     if policy.get("procedural") is not None and checked.robot is not None:
         proc = ProceduralPolicy.from_json(policy["procedural"], checked.robot, rng)
     memory = {e: SampleMemory.from_json(m) for e, m in (policy.get("references") or {}).items()}
     return Learner(prog, table, proc, memory)
+
+
+def _check_states(table: QTable, prog: ProgramDef) -> None:
+    """Every state of a loaded Q-table is one of ``prog``'s: one symbol per state item, each
+    a value that item takes."""
+    items = prog.state
+    for state in table.states():
+        if len(state) != len(items) or any(s not in it.values for s, it in zip(state, items)):
+            shown = "(" + ", ".join(state) + ")"
+            want = "(" + ", ".join(f"{it.name}: {'/'.join(it.values)}" for it in items) + ")"
+            raise CblDataError(f"the policy's Q-table has state {shown}, which program "
+                               f"'{prog.name}' cannot be in; its states are {want}")
 
 
 def interpreter_for(checked: CheckedProgram, plant: Plant, learner: Learner, *,
@@ -186,6 +203,9 @@ def episode_seed(plan: Plan, episode: int, stream: int = 0) -> np.random.Generat
 
 def choose_scene(plan: Plan, stage: StageDef, episode: int, scenes_all: tuple[str, ...]) -> str:
     scenes = stage.scenes or scenes_all
+    if not scenes:
+        raise CblDataError("the robot describes no scenes ([scenes.NAME] in its robot.toml): "
+                           "an episode draws its object from one")
     return scenes[int(episode_seed(plan, episode, 0).integers(len(scenes)))]
 
 
@@ -432,6 +452,8 @@ def save_trial(path: Path, doc: dict[str, Any]) -> None:
 def load_trial(path: Path) -> dict[str, Any]:
     try:
         doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except RecursionError:
+        raise CblDataError(f"{path}: not a readable trial file (nested too deeply)") from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
         raise CblDataError(f"{path}: not a readable trial file: {e}") from None
     where = str(path)
