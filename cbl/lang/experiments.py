@@ -58,8 +58,11 @@ def _names(names: tuple[ast.Name, ...], what: str, known: list[str] | None,
     return out
 
 
+MAX_COUNT = 2**53  # the whole numbers a float holds exactly
+
+
 def _count(n: ast.Number, what: str, problems: Problems) -> int:
-    if n.value < 1 or not float(n.value).is_integer():
-        problems.add(f"{what} is a positive whole number", n.span)
+    if n.value < 1 or not float(n.value).is_integer() or n.value > MAX_COUNT:
+        problems.add(f"{what} is a positive whole number (at most 2^53)", n.span)
         return 1
     return int(n.value)

@@ -58,7 +58,7 @@ def _align_comments(out: list[str], lines: list[_Line]) -> None:
 
 def format_number(v: float, integer: bool = False) -> str:
     """``integer``: whole values without a decimal point (counts, rewards)."""
-    if integer and float(v).is_integer() and abs(v) < 1e16:
+    if integer and float(v).is_integer() and abs(v) <= 2**53:  # exact as a float up to there
         return str(int(v))
     return repr(float(v))
 

@@ -7,6 +7,7 @@ leaves this module.
 
 from __future__ import annotations
 
+import math
 import re
 
 from lark import Token, Transformer, v_args
@@ -86,8 +87,15 @@ class _ToAst(Transformer):
         return ast.Name(str(tok), self.tspan(tok))
 
     def number(self, meta, children) -> ast.Number:
-        tok = children[0]
-        return ast.Number(float(tok), self.tspan(tok))
+        return self.num(children[0])
+
+    def num(self, tok: Token) -> ast.Number:
+        """A number literal; one too large for a float (1e400) is an error, not infinity."""
+        value = float(tok)
+        if not math.isfinite(value):
+            self.fail(f"number {tok} is out of range (at most about 1.8e308)", self.tspan(tok))
+            value = 0.0
+        return ast.Number(value, self.tspan(tok))
 
     def fail(self, message: str, span: Span) -> None:
         self.errors.append(CblSyntaxError(message, span))
@@ -177,7 +185,7 @@ class _ToAst(Transformer):
     def reward_clause(self, meta, children):
         kw, value, pattern = children
         span = self.span(meta)
-        return ("reward", kw, ast.Reward(ast.Number(float(value), self.tspan(value)), pattern,
+        return ("reward", kw, ast.Reward(self.num(value), pattern,
                                          span), span)
 
     def goal_clause(self, meta, children):
@@ -185,7 +193,7 @@ class _ToAst(Transformer):
 
     def limit_clause(self, meta, children):
         tok = children[1]
-        return ("limit", children[0], ast.Number(float(tok), self.tspan(tok)), self.span(meta))
+        return ("limit", children[0], self.num(tok), self.span(meta))
 
     def rule(self, meta, children) -> ast.Rule:
         return ast.Rule(children[0], children[1], self.span(meta))
@@ -225,12 +233,12 @@ class _ToAst(Transformer):
 
     def exp_trials(self, meta, children):
         tok = children[1]
-        return ("trials", children[0], ast.Number(float(tok), self.tspan(tok)))
+        return ("trials", children[0], self.num(tok))
 
     def stage(self, meta, children):
         kw, episodes, *clauses = children
         fields = self.once(clauses, "stage")
-        stage = ast.Stage(ast.Number(float(episodes), self.tspan(episodes)),
+        stage = ast.Stage(self.num(episodes),
                           span=self.span(meta), **fields)
         return ("stage", kw, stage)
 

@@ -81,7 +81,8 @@ def _rule(r: ast.Rule, items, index: ActionIndex, program: str, scope: Scope,
 def _limit(limit: ast.Number | None, problems: Problems) -> int | None:
     if limit is None:
         return None
-    if limit.value < 1 or not float(limit.value).is_integer():
-        problems.add("limit is a positive whole number of action executions", limit.span)
+    if limit.value < 1 or not float(limit.value).is_integer() or limit.value > 2**53:
+        problems.add("limit is a positive whole number of action executions (at most 2^53)",
+                     limit.span)
         return None
     return int(limit.value)
