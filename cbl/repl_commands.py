@@ -215,7 +215,7 @@ def _check_target(target: str) -> None:
     if kind_of(target) != "file":
         return
     p = Path(target)
-    if p.suffix != ".rrd":
+    if p.suffix.lower() != ".rrd":
         raise CblUsageError(f"cannot record to '{target}': not a .rrd file")
     if not p.parent.is_dir():
         raise CblUsageError(f"cannot record to '{target}': folder '{p.parent}' does not exist")

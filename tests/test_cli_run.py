@@ -80,6 +80,8 @@ def test_query_prints_the_binding_psi_chooses(tmp_path):
     assert bad.returncode == 2 and "no learned action 'each'" in bad.stderr
     bad = cbl("query", "p.json", "reach", "colour=red", cwd=tmp_path)
     assert bad.returncode == 2 and "unknown context feature 'colour'" in bad.stderr
+    bad = cbl("query", "p.json", "reach", "position=inf,-inf,1", cwd=tmp_path)
+    assert bad.returncode == 2 and "takes finite numbers" in bad.stderr
 
 
 def test_run_puts_the_fallen_large_ball_back_and_says_so(tmp_path):
@@ -106,6 +108,7 @@ def test_run_checks_the_rate_flags_before_anything_runs(tmp_path):
     program = str(ROOT / "programs" / "experiments.cbl")
     for args, why in ((("--physics-hz", "7"), "--physics-hz 7: physics_hz (7) must be a whole multiple"),
                       (("--physics-hz", "0"), "--physics-hz 0: physics_hz and control_hz must be positive"),
+                      (("--physics-hz", "1e9"), "is at most 1000 physics steps a control tick"),
                       (("--control-hz", "300"), "--control-hz 300: physics_hz (500) must be a whole multiple"),
                       (("--plant", "kinematic", "--physics-hz", "200"),
                        "--physics-hz is MuJoCo's physics rate; --plant kinematic has none"),
@@ -114,3 +117,14 @@ def test_run_checks_the_rate_flags_before_anything_runs(tmp_path):
         out = cbl("run", program, "--experiment", "staged", "--episodes", "1", *args, cwd=tmp_path)
         assert out.returncode == 2 and why in out.stderr, (args, out.stderr)
         assert len(out.stderr.strip().splitlines()) == 1 and not list(tmp_path.iterdir()), args
+
+
+def test_the_files_a_run_writes_are_checked_before_it_starts(tmp_path):
+    (tmp_path / "adir").mkdir()
+    program = str(Path(__file__).parent / "programs" / "planar.cbl")
+    for args, why in ((("--summary", "adir"), "--summary adir: is a folder"),
+                      (("--save-policy", "nope/p.json"), "folder 'nope' does not exist")):
+        out = cbl("run", program, "--program", "learn_reach_touch", "--plant", "planar",
+                  "--episodes", "1", "--no-record", *args, cwd=tmp_path)
+        assert out.returncode == 2 and why in out.stderr, out.stderr
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["adir"]  # nothing ran

@@ -46,6 +46,19 @@ def test_bad_file_targets(tmp_path: Path, name: str, words: str):
     assert "\n" not in str(e.value)
 
 
+def test_a_url_of_another_scheme_is_told_the_viewers(tmp_path: Path):
+    with pytest.raises(CblUsageError) as e:
+        open_stream("http://127.0.0.1:9876/proxy", BP)
+    assert "'http://127.0.0.1:9876/proxy'" in str(e.value) and "rerun+http://" in str(e.value)
+
+
+def test_an_upper_case_extension_is_a_recording_file(tmp_path: Path):
+    rec = open_stream(tmp_path / "RUN.RRD", BP)
+    rec.flush()
+    rec.disconnect()
+    assert (tmp_path / "RUN.RRD").stat().st_size > 0
+
+
 def test_file_target_writes_a_readable_recording(tmp_path: Path):
     import rerun as rr
 

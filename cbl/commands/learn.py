@@ -41,6 +41,8 @@ def run(args: argparse.Namespace) -> int:
         v = getattr(args, flag)
         if v is not None and v < 1:
             raise CblUsageError(f"--{flag} must be at least 1, not {v}")
+    if args.explore_off_after is not None and args.explore_off_after < 0:
+        raise CblUsageError(f"--explore-off-after must be 0 or more, not {args.explore_off_after}")
     from cbl.plants import rate_options
 
     plant_options = rate_options(args.plant, args.physics_hz)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from cbl.errors import CblUsageError, did_you_mean
 
@@ -83,5 +84,8 @@ def _context(items: list[str], features: tuple[str, ...], robot) -> dict[str, ob
                 raise CblUsageError(f"{k}={v}: '{k}' takes {f.dim} number(s) separated by commas") from None
             if len(nums) != f.dim:
                 raise CblUsageError(f"{k}={v}: '{k}' takes {f.dim} number(s), not {len(nums)}")
+            if any(math.isinf(x) for x in nums):
+                raise CblUsageError(f"{k}={v}: '{k}' takes finite numbers (leave a feature out, "
+                                    "or write nan, for one not perceived)")
             ctx[k] = nums
     return ctx

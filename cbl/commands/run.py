@@ -54,6 +54,8 @@ def run(args: argparse.Namespace) -> int:
         v = getattr(args, flag)
         if v is not None and v < 1:
             raise CblUsageError(f"--{flag.replace('_', '-')} must be at least 1, not {v}")
+    for flag in ("summary", "save_policy", "progress"):
+        _check_output(getattr(args, flag), "--" + flag.replace("_", "-"))
     from cbl.plants import rate_options
 
     options: dict[str, Any] = dict(rate_options(args.plant, args.physics_hz, args.control_hz))
@@ -129,6 +131,17 @@ def run(args: argparse.Namespace) -> int:
               + (f"; episodes {first} on (the episodes before are in the earlier recording)"
                  if first else ""))
     return 0
+
+
+def _check_output(path: str | None, flag: str) -> None:
+    """A file the run writes, checked before it starts: not a folder, in a folder that exists."""
+    if path is None:
+        return
+    p = Path(path)
+    if p.is_dir():
+        raise CblUsageError(f"{flag} {path}: is a folder, not a file")
+    if not p.parent.is_dir():
+        raise CblUsageError(f"{flag} {path}: folder '{p.parent}' does not exist")
 
 
 def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[int, bool]:
@@ -217,7 +230,7 @@ def _recorder(args, checked, program, plant, name, learner, first: int = 0):
         target = "rerun+http://%s:%d/proxy" % DEFAULT_VIEWER
     else:
         target = f"{name}.rrd"
-    if first and target.endswith(".rrd") and Path(target).exists():
+    if first and target.lower().endswith(".rrd") and Path(target).exists():
         # a resumed run keeps the recording of the episodes before (a .rrd cannot be appended to)
         target = str(Path(target).with_suffix(f".from-{first}.rrd"))
     from cbl.record import Recorder

@@ -43,6 +43,10 @@ def open_stream(
 ) -> rr.RecordingStream:
     """A recording stream writing to ``target``, the blueprint stored as its default."""
     kind = kind_of(target)
+    text = os.fspath(target)
+    if kind == "file" and "://" in text:
+        raise CblUsageError(f"cannot record to '{text}': a viewer's address starts with "
+                            f"rerun+http:// (as in rerun+http://127.0.0.1:9876/proxy)")
     rec = rr.RecordingStream(app_id, recording_id=recording_id)
     try:
         if kind == "file":
@@ -60,7 +64,7 @@ def open_stream(
 
 
 def _checked_file(p: Path) -> Path:
-    if p.suffix != ".rrd":
+    if p.suffix.lower() != ".rrd":
         raise CblUsageError(f"cannot record to '{p}': not a .rrd file ({_HELP})")
     if p.is_dir():
         raise CblUsageError(f"cannot record to '{p}': it is a folder")

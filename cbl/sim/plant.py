@@ -468,11 +468,21 @@ def _any_at_least(values: list[float], level: float) -> bool:
     return s == s and max(values) >= level
 
 
+MAX_SUBSTEPS = 1000  # physics steps a control tick: a run past this would not end in a day
+MAX_CONTROL_HZ = 10_000.0
+
+
 def substeps(physics_hz: float, control_hz: float) -> int:
     if not (0 < physics_hz < math.inf and 0 < control_hz < math.inf):  # (nan fails too)
         raise CblPlantError("physics_hz and control_hz must be positive and finite")
+    if control_hz > MAX_CONTROL_HZ:
+        raise CblPlantError(f"control_hz ({control_hz:g}) is at most {MAX_CONTROL_HZ:g}")
     n = physics_hz / control_hz
     if abs(n - round(n)) > 1e-9 or round(n) < 1:
         raise CblPlantError(f"physics_hz ({physics_hz:g}) must be a whole multiple of "
                             f"control_hz ({control_hz:g})")
+    if round(n) > MAX_SUBSTEPS:
+        raise CblPlantError(f"physics_hz ({physics_hz:g}) is at most {MAX_SUBSTEPS} physics "
+                            f"steps a control tick ({MAX_SUBSTEPS * control_hz:g} at "
+                            f"{control_hz:g} Hz control)")
     return int(round(n))
