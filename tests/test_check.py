@@ -144,6 +144,22 @@ def test_without_robot_names_are_checked_as_far_as_they_can_be(tmp_path):
 # --- files, imports, robots ---------------------------------------------------------------
 
 
+def test_a_clause_written_twice_does_not_hide_the_files_other_errors(tmp_path):
+    """LANGUAGE.md s.7: all errors of a file are reported; the parser keeps the first of two
+    clauses and the checker goes on, also when an import holds the doubled clause."""
+    errs = errors_of(PRELUDE + """potential reach : x -> theta = quadratic()
+program p { actions { reach(x, arm) } state (reach) goal (1) limit 3 limit 4 learn qlearning() }
+program q { actions { reach(x, arm) } state (reach) learn qlearning(alpha = 2) }
+experiment e { program p trials 2 trials 3 stage 3 episodes { } }
+experiment f { trials 2 stage 3 episodes { } }
+""", tmp_path)
+    text = [e.message for e in errs]
+    assert any("potential 'reach' is already declared" in t for t in text), text
+    assert any("two 'limit' clauses" in t for t in text) and any("two 'trials' clauses" in t for t in text)
+    assert any("alpha is a number from 0 to 1" in t for t in text), text
+    assert any("names no program" in t for t in text), text
+
+
 def write(folder, name, text):
     (folder / name).write_text(text)
     return folder / name

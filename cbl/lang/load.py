@@ -15,7 +15,7 @@ from cbl.errors import CblError, CblResourceError, CblSyntaxError, CblTypeError,
 from cbl.lang import ast
 from cbl.lang.check import check_modules
 from cbl.lang.checked import CheckedProgram
-from cbl.lang.parse import parse
+from cbl.lang.parse import Unchecked, parse
 from cbl.robot import Robot, robot_by_name
 
 
@@ -49,11 +49,16 @@ class _Loader:
         self.errors: list[CblError] = []
         self.done: set[Path] = set()
         self.stack: list[Path] = []
+        self.recovered = 0  # errors in declarations that parsed all the same
 
     def add(self, text: str, display: str, folder: Path, real: Path | None) -> None:
         self.sources[display] = text
         try:
             module = parse(text, display)
+        except Unchecked as e:  # it parsed: its declarations are checked for the other errors
+            self.errors += e.errors
+            self.recovered += len(e.errors)
+            module = e.module
         except ErrorList as e:
             self.errors += e.errors
             return
@@ -88,11 +93,12 @@ class _Loader:
             self.add(text, display, target.parent, target)
 
     def finish(self, root: str) -> CheckedProgram:
-        if not self.errors:
+        if len(self.errors) == self.recovered:  # every file parsed and every import was found
             robot = self._robot()
-            if not self.errors:
+            if len(self.errors) == self.recovered:
                 checked, errors = check_modules([m for m, _ in self.modules], robot, root)
-                self.errors += errors
+                seen = {e.span for e in self.errors}  # (a number the parser refused, then 0)
+                self.errors += [e for e in errors if e.span not in seen]
         if self.errors:
             for e in self.errors:
                 if e.source is None and e.span is not None:

@@ -35,11 +35,22 @@ def parse(text: str, path: str = "<string>") -> ast.Module:
         raise CblSyntaxError(f"internal parser error: {e.orig_exc}") from e
     except LarkError as e:
         raise CblSyntaxError(f"internal parser error: {e}") from e
+    module = ast.Module(decls, comments(text, path), path, Span(path, 1, 1))
     if builder.errors:
         for err in builder.errors:
             err.source = text
-        raise ErrorList(builder.errors)
-    return ast.Module(decls, comments(text, path), path, Span(path, 1, 1))
+        raise Unchecked(builder.errors, module)
+    return module
+
+
+class Unchecked(ErrorList):
+    """Errors the parser found in declarations it could still build (a clause written twice:
+    the first is kept); ``module`` holds them, so that checking them can report the rest of
+    the file's errors too (LANGUAGE.md s.7: all errors of a file)."""
+
+    def __init__(self, errors, module: ast.Module):
+        super().__init__(errors)
+        self.module = module
 
 
 def comments(text: str, path: str = "<string>") -> tuple[ast.Comment, ...]:
