@@ -151,6 +151,9 @@ def find_robot(name: str, near: str | Path | None = None) -> Path | None:
             cand = d / "robots" / name
             if (cand / DESCRIPTION_FILE).is_file():
                 return cand
+            if cand.is_dir():  # not passed over for another robot of that name
+                raise CblResourceError(f"{cand / DESCRIPTION_FILE}: no such file (the folder of "
+                                       f"robot '{name}' holds its description there)")
     cand = installed_robots() / name
     if (cand / DESCRIPTION_FILE).is_file():
         return cand
@@ -195,6 +198,9 @@ def robot_by_name(name: str, near: str | Path | None = None) -> Robot:
     d = d.resolve()
     if d not in _cache:
         _cache[d] = load_robot(d)
+    if _cache[d].name != name:
+        raise CblResourceError(f"{d / DESCRIPTION_FILE}: key 'name': is '{_cache[d].name}', "
+                               f"but its folder is found as robot '{name}'")
     return _cache[d]
 
 

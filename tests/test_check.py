@@ -216,6 +216,22 @@ def test_one_robot(tmp_path):
     assert check_text("robot other", "t.cbl", tmp_path).robot.name == "other"
 
 
+def test_a_robot_folder_beside_the_program_is_not_passed_over(tmp_path):
+    """robots/NAME beside a program is that robot: without its robot.toml, or with one that
+    names another robot, it is an error, not the installed robot of that name in its place."""
+    from cbl.robot import installed_robots
+
+    (tmp_path / "robots" / "dexter" / "robot.toml").mkdir(parents=True)
+    errs = errors_of("robot dexter\n", tmp_path)
+    assert len(errs) == 1 and "robot.toml: no such file" in errs[0].message
+    (tmp_path / "robots" / "dexter" / "robot.toml").rmdir()
+    toml = (installed_robots() / "dexter" / "robot.toml").read_text()
+    (tmp_path / "robots" / "dexter" / "robot.toml").write_text(
+        toml.replace('name = "dexter"', 'name = "other"'))
+    errs = errors_of("robot dexter\n", tmp_path)
+    assert len(errs) == 1 and "key 'name': is 'other'" in errs[0].message
+
+
 def test_unreadable_file(tmp_path):
     with pytest.raises(ErrorList):
         load_program(tmp_path / "missing.cbl")

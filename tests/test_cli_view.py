@@ -23,8 +23,14 @@ def _args(*argv: str) -> argparse.Namespace:
 
 @pytest.fixture
 def rrd(tmp_path: Path) -> Path:
+    import rerun as rr
+
     f = tmp_path / "demo.rrd"
-    f.write_bytes(b"")  # command() only checks the name; the viewer reads the file
+    rec = rr.RecordingStream("cbl-test")
+    rec.save(f)
+    rec.log("log", rr.TextLog("hello"))
+    rec.flush()
+    rec.disconnect()
     return f
 
 
@@ -71,6 +77,17 @@ def test_web_url_for_wildcard_and_ipv6_binds():
     assert urlsplit(view.web_url(1, 2, "0.0.0.0")).netloc == "127.0.0.1:1"
     assert urlsplit(view.web_url(1, 2, "::1")).netloc == "[::1]:1"
     assert parse_qs(urlsplit(view.web_url(1, 2, "::1")).query)["url"] == ["rerun+http://[::1]:2/proxy"]
+
+
+def test_a_file_that_is_not_a_recording_or_bad_ports_are_usage_errors(tmp_path: Path, rrd: Path):
+    junk = tmp_path / "junk.rrd"
+    junk.write_bytes(bytes(range(256)))
+    with pytest.raises(CblUsageError, match="is not a Rerun recording"):
+        view.command(_args(str(junk), "--web"))
+    for argv, words in ((("--port", "70000"), "--port 70000: a port is 1 to 65535"),
+                        (("--port", "9876", "--grpc-port", "9876"), "need a port each")):
+        with pytest.raises(CblUsageError, match=words):
+            view.command(_args(str(rrd), "--web", *argv))
 
 
 @pytest.mark.parametrize("name, words", [("missing.rrd", "no recording"), ("demo.txt", "not a .rrd")])

@@ -39,8 +39,21 @@ def command(args: argparse.Namespace) -> list[str]:
     f = Path(args.recording)
     if not f.is_file():
         raise CblUsageError(f"no recording at {f}")
-    if f.suffix != ".rrd":
+    if f.suffix.lower() != ".rrd":
         raise CblUsageError(f"{f} is not a .rrd recording")
+    try:
+        with f.open("rb") as fh:
+            head = fh.read(4)
+    except OSError as e:
+        raise CblUsageError(f"cannot read {f}: {e.strerror or e}") from None
+    if not (len(head) == 4 and head[:3] == b"RRF" and head[3:].isdigit()):
+        raise CblUsageError(f"{f} is not a Rerun recording (it does not start as a .rrd file does)")
+    for flag, port in (("--port", args.port), ("--grpc-port", args.grpc_port)):
+        if not 1 <= port <= 65535:
+            raise CblUsageError(f"{flag} {port}: a port is 1 to 65535")
+    if args.web and args.port == args.grpc_port:
+        raise CblUsageError(f"--port and --grpc-port are both {args.port}: the web viewer and its "
+                            "data stream need a port each")
     cmd = [str(viewer_binary()), str(f), "--port", str(args.grpc_port), "--bind", args.bind]
     if args.web:
         cmd += ["--web-viewer", "--web-viewer-port", str(args.port)]
