@@ -96,7 +96,7 @@ def test_progress_names_no_file_of_the_users_to_replace(tmp_path):
     mine = tmp_path / "results.json"
     mine.write_text('{"mine": 1}')
     p = cbl(*run_args(mine, 2), cwd=tmp_path)
-    assert p.wait(timeout=300) == 2 and "is not CBL progress" in p.stderr.read()
+    assert p.wait(timeout=300) == 2 and "it is not replaced" in p.stderr.read()
     assert mine.read_text() == '{"mine": 1}'
 
 

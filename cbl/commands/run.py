@@ -160,9 +160,9 @@ def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[int, bo
     if progress.exists():
         try:
             doc = load_trial(progress)
-        except CblDataError:
-            raise CblUsageError(f"{progress} exists and is not CBL progress: name another file "
-                                "with --progress") from None
+        except CblDataError as e:
+            raise CblUsageError(f"{e.message}; it is not replaced: remove it, or name another "
+                                "file with --progress") from None
         if not doc["done"]:
             raise CblUsageError(f"{progress} holds an unfinished run ({len(doc['records'])} "
                                 "episodes saved): --resume continues it; to start over, remove "
