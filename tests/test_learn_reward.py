@@ -1,4 +1,4 @@
-"""Rewards on entering a matching state, goals, and the normalised figure of merit."""
+"""Rewards on each transition into a matching state, goals, and the normalised figure of merit."""
 
 from __future__ import annotations
 
@@ -21,20 +21,28 @@ def program(rewards=(), goals=()) -> ProgramDef:
                       goals=tuple(PatternDef(g) for g in goals))
 
 
-def test_reward_paid_on_entering_a_matching_state_only():
+def test_reward_paid_on_each_transition_into_a_matching_state():
+    """LANGUAGE.md s.5: "R on each transition into a state that matches", from wherever."""
     r = RewardFunction.of(program(rewards=[(1.0, ("_", "_", "1"))], goals=[("_", "_", "1")]))
     assert r(("X", "0", "0"), ("X", "1", "1")) == 1.0
-    assert r(("X", "1", "1"), ("X", "1", "1")) == 0.0  # staying pays nothing
-    assert r(("X", "0", "1"), ("X", "1", "1")) == 0.0  # already inside the pattern
+    assert r(("X", "1", "1"), ("X", "1", "1")) == 1.0  # a self-loop into it is a transition into it
+    assert r(("X", "0", "1"), ("X", "1", "1")) == 1.0
     assert r(("X", "X", "X"), ("X", "0", "-")) == 0.0
     assert r.is_goal(("1", "1", "1")) and not r.is_goal(("1", "1", "0"))
+
+
+def test_a_step_cost_is_paid_on_every_transition():
+    r = RewardFunction.of(program(rewards=[(-0.1, ("_", "_", "_")), (1.0, ("_", "_", "1"))]))
+    assert r(("X", "X", "X"), ("X", "0", "-")) == -0.1
+    assert r(("X", "0", "-"), ("X", "0", "-")) == -0.1
+    assert r(("X", "0", "0"), ("X", "1", "1")) == pytest.approx(0.9)
 
 
 def test_several_reward_lines_add_up():
     r = RewardFunction.of(program(rewards=[(1.0, ("_", "_", "1")), (-0.5, ("_", "1", "_"))]))
     assert r(("X", "0", "0"), ("X", "1", "1")) == 0.5
-    assert r(("X", "1", "0"), ("X", "1", "1")) == 1.0
-    assert r(("X", "0", "1"), ("X", "1", "1")) == -0.5
+    assert r(("X", "1", "0"), ("X", "1", "1")) == 0.5
+    assert r(("X", "0", "1"), ("X", "1", "0")) == -0.5
 
 
 def test_no_reward_line_means_one_on_entering_a_goal():
