@@ -171,6 +171,21 @@ def test_squeeze_jacobians_include_the_ball_settling(dexter):
             assert np.abs(J[3:, 1:4]).max() > 0.1 * scale
 
 
+def test_a_squeeze_leaves_nothing_in_the_jacobians_of_the_next_touch(dexter):
+    """The coupled terms of a two-handed squeeze are not left in a Jacobian once the hands
+    let go: the next episode's one-handed touch on the same plant has the Jacobian a fresh
+    plant gives (what --resume on a new process relies on, and the control law reads)."""
+    p = touching_plant(dexter, "large_center", "arm_both")
+    assert p.grasp() is not None and np.abs(p.signal_jacobian("f_hand_both", "hand_both")[3:, 1:4]).max() > 0
+    p.reset("small_front", 0)
+    for _ in range(300):
+        reach_step(p, "arm_left")
+        p.step()
+    fresh = touching_plant(dexter, "small_front", "arm_left")
+    for s, e in [("f_hand_both", "hand_both"), ("f_hand_both", "arm_both"), ("f_hand_left", "arm_left")]:
+        assert np.array_equal(p.signal_jacobian(s, e), fresh.signal_jacobian(s, e)), (s, e)
+
+
 def test_apply_adds_up_and_the_limits_hold(plant):
     plant.reset(None, 0)
     head = plant.motor_indices("head")

@@ -98,12 +98,17 @@ def _assembler(plant: "KinematicPlant", full: "_FullForceJacobian", rows: tuple[
     the free ball, its rows and columns of the coupled six-force Jacobian."""
     J = np.zeros((rows[1] - rows[0], cols[1] - cols[0]))
     diag = np.arange(3)
+    coupled = [False]  # J holds a squeeze's coupling terms, which the blocks below do not write
 
     def jacobian() -> np.ndarray:
         ball = plant.ball
         if ball is not None and ball.free and plant.grasp() is not None:
             J[:] = full.now()[rows[0]:rows[1], cols[0]:cols[1]]
+            coupled[0] = True
             return J
+        if coupled[0]:
+            J.fill(0.0)
+            coupled[0] = False
         for kind, side, ro, co in blocks:
             c = plant.contact(side)
             if kind == "hand":
