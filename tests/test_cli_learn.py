@@ -152,3 +152,24 @@ def test_physics_hz_reaches_the_trials_mujoco(tmp_path):
         assert json.loads((out / "summary.json").read_text())["staged"]["plant"] == plant
         ticks[hz] = [r["ticks"] for r in doc["records"]]
     assert ticks["200"] != ticks[None], ticks
+
+
+def test_the_top_policy_answers_query_when_the_last_condition_learns_no_tree(tmp_path):
+    """staged then flat (flat learns no procedural policy): the top-level policy.json is
+    staged's, with its tree, so `cbl query DIR/policy.json` works as the README says."""
+    root = Path(__file__).resolve().parents[1]
+    out = tmp_path / "o"
+    (out).mkdir()
+    (out / "tree.txt").write_text("an earlier run's\n")
+    run = subprocess.run([sys.executable, "-m", "cbl.cli", "learn", str(root / "programs" / "experiments.cbl"),
+                          "--experiment", "staged", "--experiment", "flat", "--trials", "1",
+                          "--episodes", "34", "--jobs", "2", "--plant", "kinematic", "--out", str(out)],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr
+    top = json.loads((out / "policy.json").read_text())
+    assert top["meta"]["program"] == "reach_touch" and top["procedural"]
+    assert (out / "tree.txt").read_text() == (out / "staged" / "tree.txt").read_text()
+    assert not (out / "flat" / "tree.txt").exists()
+    q = subprocess.run([sys.executable, "-m", "cbl.cli", "query", str(out / "policy.json"), "reach",
+                        "position=0.5,-0.3,0.8", "volume=0.0005"], capture_output=True, text=True)
+    assert q.returncode == 0 and "reach.effector=" in q.stdout, q.stderr

@@ -1,8 +1,9 @@
 """What ``cbl learn`` leaves in its output folder, from the saved trial documents.
 
 ``curves.csv`` (condition, episode, mean, spread, trials), ``figure.png`` (Fig. 5 style),
-``summary.json`` (per condition), ``policy.json`` (the last trial's learned policy, and one per
-condition under ``CONDITION/``), the greedy declarative policy as ``policy.txt``, ``policy.dot``
+``summary.json`` (per condition), ``policy.json`` (the last trial's learned policy of the last
+condition that has a procedural policy, else of the last condition; and one per condition under
+``CONDITION/``), the greedy declarative policy as ``policy.txt``, ``policy.dot``
 and ``policy.png`` (Fig. 4 style), the procedural tree as ``tree.txt`` and ``tree.png``
 (Fig. 8 style).
 """
@@ -76,9 +77,14 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     figures.plot_curves(curves, out / "figure.png", reference=reference.curve if reference else None)
     written += [out / "curves.csv", out / "summary.json", out / "figure.png"]
-    last = list(docs)[-1]
-    written += _policy_outputs(checked, last, docs[last][-1], out)
-    return written
+    # the top level's policy answers `cbl query`: the last condition's that has a tree, if any
+    with_tree = [n for n in docs if docs[n][-1]["policy"].get("procedural")]
+    last = (with_tree or list(docs))[-1]
+    top = _policy_outputs(checked, last, docs[last][-1], out)
+    for name in ("tree.txt", "tree.png"):  # an earlier run's, which this one's policy lacks
+        if out / name not in top:
+            (out / name).unlink(missing_ok=True)
+    return written + top
 
 
 def _policy_outputs(checked: CheckedProgram, condition: str, doc: dict[str, Any], folder: Path) -> list[Path]:
