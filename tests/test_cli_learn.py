@@ -97,11 +97,14 @@ def test_a_resume_that_fails_leaves_the_earlier_results_as_they_were(tmp_path):
     out = tmp_path / "o"
     assert _learn("--out", out).returncode == 0
     before = {f: (out / f).read_bytes() for f in ("curves.csv", "summary.json", "figure.png")}
-    again = _learn("--out", out, "--resume", "--episodes", "5")
+    trials = {f: f.read_bytes() for f in (out / "trials").rglob("*.json")}
+    again = _learn("--out", out, "--resume", "--episodes", "5", "--trials", "3")
     assert again.returncode == 1 and "Traceback" not in again.stderr, again.stderr
     assert again.stderr.count("saved for another plan") == 2, again.stderr
-    assert "nothing written" in again.stderr and "wrote" not in again.stdout
+    assert "nothing ran, nothing written" in again.stderr and "wrote" not in again.stdout
     assert {f: (out / f).read_bytes() for f in before} == before
+    # checked before any trial ran: the third, which had nothing saved, was not run either
+    assert {f: f.read_bytes() for f in (out / "trials").rglob("*.json")} == trials
 
 
 def test_a_resume_after_an_edit_of_an_imported_file_is_refused(tmp_path):

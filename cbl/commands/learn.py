@@ -68,22 +68,31 @@ def run(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise CblUsageError(f"--out {out}: {e.strerror}") from None
-    from cbl.learn.experiment import jobs_for, run_jobs
+    from cbl.learn.experiment import jobs_for, run_jobs, unresumable
 
     if not args.resume:
         _refuse_to_replace_unfinished(out, {n: args.trials or checked.experiments[n].trials
                                             for n in names})
+    all_jobs = {name: jobs_for(args.file, name, range(args.trials or checked.experiments[name].trials),
+                               seed=args.seed, plant=args.plant, out=out, resume=args.resume,
+                               episodes=args.episodes, explore_after=args.explore_off_after,
+                               plant_options=plant_options)
+                for name in names}
+    refused = unresumable([j for js in all_jobs.values() for j in js], checked)
+    if refused:
+        for f in refused:
+            print(f"cbl learn: {f}", file=sys.stderr)
+        print(f"cbl learn: {len(refused)} saved trial(s) cannot be resumed: nothing ran, nothing "
+              f"written to {out} (its earlier results are as they were)", file=sys.stderr)
+        return 1
 
     # the report is of this run's trials: a trial that failed (a checkpoint saved for another
     # plan, a plant error) is left out, and what its file holds is not read as this run's
     docs: dict[str, list[dict[str, Any]]] = {}
     failures: list[str] = []
     for name in names:
-        exp = checked.experiments[name]
-        trials = args.trials or exp.trials
-        jobs = jobs_for(args.file, name, range(trials), seed=args.seed, plant=args.plant, out=out,
-                        resume=args.resume, episodes=args.episodes,
-                        explore_after=args.explore_off_after, plant_options=plant_options)
+        jobs = all_jobs[name]
+        trials = len(jobs)
         finished: dict[int, dict[str, Any]] = {}
         with _progress(f"{name} ({plant_label})", trials) as advance:
             def done(job, doc, err):

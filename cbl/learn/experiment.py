@@ -35,13 +35,11 @@ def trial_path(out: Path, condition: str, trial: int) -> Path:
     return out / "trials" / condition / f"trial-{trial:03d}.json"
 
 
-def run_job(job: TrialJob) -> dict[str, Any]:
-    """Run one trial in this process (the worker entry point)."""
-    from cbl.lang.load import load_program
-    from cbl.learn.trial import on_plant, plan_of, run_trial, with_program
-    from cbl.plants import make_plant, run_params
+def job_plan(job: TrialJob, checked: Any) -> tuple[Any, RunParams]:
+    """The plan and run parameters of ``job``'s trial (what its checkpoint is compared with)."""
+    from cbl.learn.trial import on_plant, plan_of, with_program
+    from cbl.plants import run_params
 
-    checked = load_program(job.file)
     exp = checked.experiments[job.experiment]
     plan = with_program(plan_of(exp, seed=job.seed, trial=job.trial, episodes=job.episodes),
                         job.file, checked)
@@ -49,10 +47,36 @@ def run_job(job: TrialJob) -> dict[str, Any]:
         plan = replace(plan, explore_after=job.explore_after)
     assert checked.robot is not None
     plan = on_plant(plan, checked.robot, job.plant, job.plant_options)
+    return plan, job.params or run_params(job.plant, checked.robot)
+
+
+def run_job(job: TrialJob) -> dict[str, Any]:
+    """Run one trial in this process (the worker entry point)."""
+    from cbl.lang.load import load_program
+    from cbl.learn.trial import run_trial
+    from cbl.plants import make_plant
+
+    checked = load_program(job.file)
+    plan, params = job_plan(job, checked)
     plant = make_plant(job.plant, checked.robot, **dict(job.plant_options))
-    params = job.params or run_params(job.plant, checked.robot)
     return run_trial(checked, plan, plant, checkpoint=Path(job.checkpoint), resume=job.resume,
                      params=params)
+
+
+def unresumable(jobs: Iterable[TrialJob], checked: Any) -> list[str]:
+    """Why each of ``jobs``' saved trials cannot be resumed (none: all can, or have nothing
+    saved), found before any trial runs, so that a refused resume changes nothing."""
+    from cbl.learn.trial import check_resume
+
+    out = []
+    for job in jobs:
+        path = Path(job.checkpoint)
+        if job.resume and path.exists():
+            try:
+                check_resume(path, *job_plan(job, checked))
+            except CblError as e:
+                out.append(f"{job.experiment} trial {job.trial}: {e.render()}")
+    return out
 
 
 def _safe(job: TrialJob) -> tuple[TrialJob, dict[str, Any] | None, str]:
