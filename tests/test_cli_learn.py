@@ -176,3 +176,21 @@ def test_the_top_policy_answers_query_when_the_last_condition_learns_no_tree(tmp
     q = subprocess.run([sys.executable, "-m", "cbl.cli", "query", str(out / "policy.json"), "reach",
                         "position=0.5,-0.3,0.8", "volume=0.0005"], capture_output=True, text=True)
     assert q.returncode == 0 and "reach.effector=" in q.stdout, q.stderr
+
+
+def test_a_reference_is_drawn_by_the_condition_that_learns_the_same_program(tmp_path):
+    """A Fig. 6 run (reach_touch) beside a Fig. 5 run whose curves.csv starts with flat: the
+    reference curve drawn is staged's, the first that learns reach_touch, not flat's."""
+    from cbl.learn.report import read_reference
+
+    (tmp_path / "curves.csv").write_text("condition,episode,mean,spread,trials\n"
+                                         "flat,0,0.1,0.0,2\nflat,1,0.2,0.0,2\n"
+                                         "staged,0,0.5,0.1,2\nstaged,1,0.6,0.1,2\n")
+    (tmp_path / "summary.json").write_text(json.dumps({
+        "flat": {"program": "flat_reach_touch", "optimum_per_scene": {"a": 0.2}},
+        "staged": {"program": "reach_touch", "optimum_per_scene": {"a": 0.5}}}))
+    ref = read_reference(str(tmp_path / "curves.csv"))
+    assert ref.curve_for("reach_touch").condition == "staged"
+    assert ref.curve_for("flat_reach_touch").condition == "flat"
+    assert ref.curve_for("other").condition == "flat"  # none learns it: the first
+    assert ref.optima == {"flat_reach_touch": {"a": 0.2}, "reach_touch": {"a": 0.5}}

@@ -27,18 +27,27 @@ from cbl.learn.store import save_policy
 
 @dataclass(frozen=True)
 class Reference:
-    """Another run drawn beside this one (``--reference``): its curves.csv and, per program and
-    scene, the optima its summary.json lends."""
+    """Another run drawn beside this one (``--reference``): its curves.csv, one curve per
+    condition, the program each condition learns and, per program and scene, the optima its
+    summary.json lends."""
 
     path: str
-    curve: Curve
+    curves: dict[str, Curve]  # in curves.csv's order
+    programs: dict[str, str]  # condition -> program, from summary.json (empty without one)
     optima: dict[str, dict[str, float]]
+
+    def curve_for(self, program: str) -> Curve:
+        """The curve drawn beside a run of ``program``: the reference's first condition that
+        learns it (a Fig. 6 run beside Fig. 5's staged, not beside its flat), else its first."""
+        same = [c for name, c in self.curves.items() if self.programs.get(name) == program]
+        return (same or list(self.curves.values()))[0]
 
 
 def read_reference(path: str) -> Reference:
     """Read a ``--reference`` run, once, before any trial runs: a bad one is a usage error
     now, not after the learning."""
-    return Reference(path, _reference_curve(path), _reference_optima(path))
+    programs, optima = _reference_summary(path)
+    return Reference(path, _reference_curves(path), programs, optima)
 
 
 def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, Any]]], out: Path,
@@ -75,7 +84,9 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
         return written
     (out / "curves.csv").write_text(curves_csv(curves), encoding="utf-8")
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    figures.plot_curves(curves, out / "figure.png", reference=reference.curve if reference else None)
+    first_program = checked.experiments[next(iter(docs))].program
+    figures.plot_curves(curves, out / "figure.png",
+                        reference=reference.curve_for(first_program) if reference else None)
     written += [out / "curves.csv", out / "summary.json", out / "figure.png"]
     # the top level's policy answers `cbl query`: the last condition's that has a tree, if any
     with_tree = [n for n in docs if docs[n][-1]["policy"].get("procedural")]
@@ -117,20 +128,22 @@ def _procedural(checked: CheckedProgram, policy: dict[str, Any]) -> Any:
     return ProceduralPolicy.from_json(policy["procedural"], checked.robot, np.random.default_rng(0))
 
 
-def _reference_optima(path: str) -> dict[str, dict[str, float]]:
-    """Program -> scene -> the best reward per transition of the reference run, from the
-    ``summary.json`` beside its curves.csv (none there, or one from before summaries named
-    their program: nothing lent)."""
+def _reference_summary(path: str) -> tuple[dict[str, str], dict[str, dict[str, float]]]:
+    """(condition -> program, program -> scene -> the best reward per transition) of the
+    reference run, from the ``summary.json`` beside its curves.csv (none there, or one from
+    before summaries named their program: nothing lent)."""
     f = Path(path).parent / "summary.json"
     if not f.is_file():
-        return {}
+        return {}, {}
     try:
         doc = json.loads(f.read_text(encoding="utf-8"))
         out: dict[str, dict[str, float]] = {}
-        for cond in doc.values():
+        programs: dict[str, str] = {}
+        for name, cond in doc.items():
             prog = cond.get("program")
             if prog is None:
                 continue
+            programs[str(name)] = str(prog)
             best = out.setdefault(str(prog), {})
             for scene, v in cond["optimum_per_scene"].items():
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= 0:
@@ -138,10 +151,10 @@ def _reference_optima(path: str) -> dict[str, dict[str, float]]:
                 best[str(scene)] = max(best.get(str(scene), 0.0), float(v))
     except (OSError, ValueError, TypeError, KeyError, AttributeError) as e:
         raise CblUsageError(f"--reference {path}: {f} is not a summary.json of cbl learn ({e})") from None
-    return out
+    return programs, out
 
 
-def _reference_curve(path: str) -> Curve:
+def _reference_curves(path: str) -> dict[str, Curve]:
     try:
         rows = list(csv.DictReader(Path(path).open(encoding="utf-8")))
         by: dict[str, list[tuple[int, float, float, int]]] = {}
@@ -153,7 +166,9 @@ def _reference_curve(path: str) -> Curve:
         raise CblUsageError(f"--reference {path}: not a curves.csv ({e})") from None
     if not by:
         raise CblUsageError(f"--reference {path}: no rows")
-    name, pts = next(iter(by.items()))
-    pts.sort()
-    return Curve(name, np.array([p[1] for p in pts]), np.array([p[2] for p in pts]), pts[0][3],
-                 (), {}, 0.2)
+    out = {}
+    for name, pts in by.items():
+        pts.sort()
+        out[name] = Curve(name, np.array([p[1] for p in pts]), np.array([p[2] for p in pts]),
+                          pts[0][3], (), {}, 0.2)
+    return out
