@@ -118,12 +118,16 @@ def sorted_errors(errors: Iterable[CblError]) -> list[CblError]:
 
 
 def did_you_mean(name: str, known: Sequence[str], n: int = 3) -> str:
-    """`; did you mean a, b?` for the nearest known names, or a list of the valid ones."""
+    """`; did you mean a, b?` for the nearest known names, or a list of the valid ones (all of
+    them when they are few, else the nearest)."""
     close = difflib.get_close_matches(name, list(known), n=n, cutoff=0.5)
     if close:
         return "; did you mean " + ", ".join(close) + "?"
     if known and len(known) <= 8:
         return "; known: " + ", ".join(sorted(known))
+    if known:  # many, none close: the nearest still (LANGUAGE.md s.7.2)
+        nearest = difflib.get_close_matches(name, list(known), n=n, cutoff=0.0)
+        return f"; the nearest of {len(set(known))} known: " + ", ".join(nearest)
     return ""
 
 

@@ -37,6 +37,19 @@ def test_error_catalogue(id_, snippet, line, column, words, tmp_path):
     assert rendered.splitlines()[2].strip() == "^"
 
 
+def test_a_bad_action_is_one_error_not_also_a_state_item_it_lacks(tmp_path):
+    for bad in ("reach(x, armm)", "reach(q, arm)"):
+        errs = errors_of(PRELUDE + OK.replace("reach(x, arm)", bad), tmp_path)
+        assert len(errs) == 1 and "does not occur in actions" not in errs[0].message, errs
+
+
+def test_an_unknown_name_lists_the_nearest_known_even_when_none_is_close(tmp_path):
+    """LANGUAGE.md s.7.2: an unknown name lists the nearest known names."""
+    errs = errors_of(PRELUDE + OK.replace("reach(x, arm)", "reach(x, zzzzzzzz)"), tmp_path)
+    assert "unknown effector, class or type 'zzzzzzzz'; the nearest of" in errs[0].message
+    assert errs[0].message.count(",") >= 2  # three names
+
+
 def test_all_errors_reported(tmp_path):
     errs = errors_of(PRELUDE + "program p { actions { rech(x, arm) reach(q_sat, arm) }\n"
                      "  state (touch) learn qlearning(alpha = 3) limit 0 }", tmp_path)

@@ -11,10 +11,11 @@ from cbl.lang.scope import Scope
 
 
 def state_items(names: tuple[ast.Name, ...], actions: tuple[ActionDef, ...],
-                aliases: dict[str, object], scope: Scope, problems: Problems
-                ) -> tuple[StateItem, ...]:
+                aliases: dict[str, object], scope: Scope, problems: Problems,
+                written: set[str] = frozenset()) -> tuple[StateItem, ...]:
     """Each name is an ``as`` name, a listed program, a potential occurring in a listed
-    action, or a discrete feature of the robot."""
+    action, or a discrete feature of the robot. ``written``: names written in the actions,
+    including those of actions that did not check (their errors are said there)."""
     potentials = {p.potential for a in actions if isinstance(a, ControllerAction)
                   for p in a.primitives}
     programs = {a.program for a in actions if isinstance(a, ProgramAction)}
@@ -26,7 +27,8 @@ def state_items(names: tuple[ast.Name, ...], actions: tuple[ActionDef, ...],
         if text in seen:
             problems.add(f"'{text}' is twice in the state", n.span)
         seen.add(text)
-        item = _item(n, potentials, programs, aliases, features, scope, problems)
+        item = _item(n, potentials, programs, aliases, features, scope,
+                     problems if text not in written else Problems())
         # Keep the position even when it is wrong, so patterns still line up.
         items.append(item or StateItem("potential", text))
     return tuple(items)

@@ -17,7 +17,7 @@ def check_program(decl: ast.ProgramDecl, scope: Scope, problems: Problems) -> Pr
     name = decl.name.text
     actions = _actions(decl, scope, problems)
     aliases = _aliases(decl, scope, problems)
-    items = state_items(decl.state, actions, aliases, scope, problems)
+    items = state_items(decl.state, actions, aliases, scope, problems, _written(decl))
     index = ActionIndex(decl.actions, aliases)
     policy = None
     if decl.policy is not None:
@@ -32,6 +32,16 @@ def check_program(decl: ast.ProgramDecl, scope: Scope, problems: Problems) -> Pr
         problems.add(f"program '{name}' needs a 'policy' or a 'learn' clause", decl.name.span)
     return ProgramDef(name, actions, items, policy, learn, rewards, goals,
                       _limit(decl.limit, problems), procedural, decl.span)
+
+
+def _written(decl: ast.ProgramDecl) -> set[str]:
+    """The potentials and names written in ``actions``, whether or not they resolved (an
+    action with a bad argument is reported once, not again as a state item it lacks)."""
+    out: set[str] = set()
+    for a in decl.actions:
+        for c in (a.parts if isinstance(a, ast.Compose) else (a,)):
+            out.add(c.potential.text if isinstance(c, ast.Call) else c.name.text)
+    return out
 
 
 def _actions(decl: ast.ProgramDecl, scope: Scope, problems: Problems) -> tuple[ActionDef, ...]:
