@@ -54,6 +54,25 @@ def test_brackets_nested_past_reading_are_an_error_not_a_crash(tmp_path, capsys)
         assert f"{f}:1:1: error: brackets nested too deeply to read" in capsys.readouterr().err
 
 
+def test_a_file_that_ends_too_soon_shows_its_last_line_and_a_caret_after_it(tmp_path, capsys):
+    f = tmp_path / "cut.cbl"
+    f.write_text("robot dexter\nprogram p {\n  actions { }  # more to come\n\n")
+    assert main(["check", str(f)]) == 1
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0].startswith(f"{f}:3:14: error: unexpected end of file")
+    assert lines[1] == "      actions { }  # more to come" and lines[2] == " " * 17 + "^"
+
+
+def test_a_byte_that_is_not_utf8_is_located(tmp_path, capsys):
+    f = tmp_path / "latin1.cbl"
+    f.write_bytes(b"robot dexter\n# caf\xe9\n")
+    for command in ("check", "fmt"):
+        assert main([command, str(f)]) == 1
+        err = capsys.readouterr().err.splitlines()
+        assert err[0] == f"{f}:2:6: error: not UTF-8 text: byte 0xe9 (a .cbl file is UTF-8)", err
+        assert err[2] == " " * 9 + "^"
+
+
 def test_check_errors_exit_1_with_every_error_and_caret(bad_file, capsys):
     assert main(["check", str(bad_file)]) == 1
     err = capsys.readouterr().err.splitlines()

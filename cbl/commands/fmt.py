@@ -22,6 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from cbl.lang.fmt import format_module
+    from cbl.lang.load import read_source
     from cbl.lang.parse import parse
 
     if args.write and args.check:
@@ -29,9 +30,9 @@ def run(args: argparse.Namespace) -> int:
     status = 0
     for path in existing_files(args.files):
         try:
-            text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is dropped
-        except UnicodeDecodeError:
-            print(f"{path}: not UTF-8 text", file=sys.stderr)
+            text = read_source(path, str(path))  # (a byte-order mark is dropped)
+        except ErrorList as e:
+            print(e.render(), file=sys.stderr)
             status = 1
             continue
         try:

@@ -25,8 +25,8 @@ def load_program(path: str | os.PathLike) -> CheckedProgram:
     display = os.fspath(path)
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8-sig")  # a byte-order mark is not text
-    except (OSError, UnicodeDecodeError) as e:
+        text = read_source(p, display)
+    except OSError as e:
         raise ErrorList([CblSyntaxError(f"{display}: cannot read: {_why(e)}")]) from None
     loader.add(text, display, p.resolve().parent, p.resolve())
     return loader.finish(display)
@@ -85,10 +85,13 @@ class _Loader:
                                             f"({target})", d.path.span))
         else:
             try:
-                text = target.read_text(encoding="utf-8-sig")
-            except (OSError, UnicodeDecodeError) as e:
+                text = read_source(target, display)
+            except OSError as e:
                 self.errors.append(CblTypeError(f"cannot import \"{d.path.value}\": {_why(e)}",
                                                 d.path.span))
+                return
+            except ErrorList as e:
+                self.errors += e.errors
                 return
             self.add(text, display, target.parent, target)
 
@@ -137,6 +140,22 @@ def _display(parent: str, written: str, target: Path) -> str:
 
 def _short(p: Path) -> str:
     return p.name
+
+
+def read_source(path: Path, display: str) -> str:
+    """A program file's text (UTF-8; a byte-order mark is not text). A byte that is not UTF-8
+    is an error at its line and column, shown as the replacement character."""
+    raw = path.read_bytes()
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        start = e.start
+        line = raw.count(b"\n", 0, start) + 1
+        line_start = raw.rfind(b"\n", 0, start) + 1
+        shown = raw.decode("utf-8-sig", errors="replace")
+        col = len(raw[line_start:start].decode("utf-8", errors="replace")) + 1
+        raise ErrorList([CblSyntaxError(f"not UTF-8 text: byte 0x{raw[start]:02x} (a .cbl file is "
+                                        "UTF-8)", Span(display, line, col), shown)]) from None
 
 
 def _why(e: Exception) -> str:

@@ -65,8 +65,26 @@ def ends_too_soon(text: str) -> bool:
 def _position(e: UnexpectedInput, text: str) -> int:
     pos = getattr(e, "pos_in_stream", None)
     if isinstance(e, UnexpectedToken) and e.token.type == "$END":
-        return len(text)
+        return _end_of_code(text)
     return len(text) if pos is None else min(pos, len(text))
+
+
+def _end_of_code(text: str) -> int:
+    """Just after the last character that is not white space or a comment: where the file
+    ended too soon, on a line the error can show with a caret under it."""
+    lines = text.split("\n")
+    start = len(text)
+    for line in reversed(lines):
+        start -= len(line)
+        code = line.split("#", 1)[0].rstrip() if not _has_string(line) else line.rstrip()
+        if code.strip():
+            return start + len(code)
+        start -= 1  # the newline before this line
+    return 0
+
+
+def _has_string(line: str) -> bool:
+    return '"' in line
 
 
 def _blank_declaration(text: str, pos: int) -> str:
