@@ -35,9 +35,12 @@ META_KEYS = {"program": str, "file_hash": str, "seed": int, "episodes": int}
 
 def make_policy(*, program: str, file_hash: str, seed: int, episodes: int,
                 qtable: dict[str, Any] | None = None, procedural: dict[str, Any] | None = None,
-                references: dict[str, Any] | None = None, **meta: Any) -> dict[str, Any]:
-    """A policy document; extra keyword arguments go into ``meta`` (JSON values)."""
-    return {
+                references: dict[str, Any] | None = None,
+                programs: dict[str, dict[str, Any]] | None = None, **meta: Any) -> dict[str, Any]:
+    """A policy document; extra keyword arguments go into ``meta`` (JSON values).
+    ``programs``: the Q-tables of the programs it runs as actions that learn too, by name
+    (the key is left out when there are none)."""
+    doc = {
         "format": FORMAT,
         "version": VERSION,
         "meta": {"program": program, "file_hash": file_hash, "seed": seed, "episodes": episodes,
@@ -46,6 +49,9 @@ def make_policy(*, program: str, file_hash: str, seed: int, episodes: int,
         "procedural": procedural,
         "references": references,
     }
+    if programs:
+        doc["programs"] = programs
+    return doc
 
 
 def source_hash(text: str | bytes) -> str:
@@ -94,7 +100,8 @@ def validate_policy(d: Any, where: str = "policy") -> dict[str, Any]:
     version = jc.integer(jc.key(d, "version", where), f"{where}.version", 1)
     if version > VERSION:
         raise jc.fail(f"{where}.version", f"{version} is newer than this CBL reads ({VERSION})")
-    unknown = set(d) - {"format", "version", "meta", "qtable", "procedural", "references"}
+    unknown = set(d) - {"format", "version", "meta", "qtable", "procedural", "references",
+                        "programs"}
     if unknown:
         raise jc.fail(where, f"unknown key(s) {', '.join(sorted(unknown))}")
     meta = jc.obj(jc.key(d, "meta", where), f"{where}.meta")
@@ -112,6 +119,8 @@ def validate_policy(d: Any, where: str = "policy") -> dict[str, Any]:
         validate_procedural(d["procedural"], "procedural")
     if jc.key(d, "references", where) is not None:
         jc.obj(d["references"], "references")
+    for name, table in jc.obj(d.get("programs", {}), "programs").items():
+        validate_qtable(table, f"programs.{name}")
     return d
 
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from cbl.control.sampled import SampleMemory
 from cbl.errors import CblDataError
-from cbl.lang.checked import CheckedProgram, ExperimentDef, ProgramDef, StageDef
+from cbl.lang.checked import CheckedProgram, ExperimentDef, ProgramAction, ProgramDef, StageDef
 from cbl.learn import jsoncheck as jc
 from cbl.learn.binder import ProceduralBinder
 from cbl.learn.declarative import QPolicy, new_table, starting_policy
@@ -119,12 +119,15 @@ class EpisodeRecord:
 
 @dataclass
 class Learner:
-    """The learned parts of one program: Q-table, procedural model, saccade memory."""
+    """The learned parts of one program: Q-table, procedural model, saccade memory, and the
+    Q-tables of the programs it runs as actions that learn too (``subtables``, by name: each
+    learns from its own transitions while it runs, LANGUAGE.md s.8)."""
 
     program: ProgramDef
     table: QTable | None
     procedural: ProceduralPolicy | None
     memory: dict[str, SampleMemory] = field(default_factory=dict)
+    subtables: dict[str, QTable] = field(default_factory=dict)
 
     def to_policy(self, plan: Plan, episodes: int, **meta: Any) -> dict[str, Any]:
         if self.procedural is not None:
@@ -134,7 +137,25 @@ class Learner:
             qtable=self.table.to_json() if self.table else None,
             procedural=self.procedural.to_json() if self.procedural else None,
             references={e: m.to_json() for e, m in self.memory.items()},
+            programs={n: t.to_json() for n, t in sorted(self.subtables.items())},
             trial=plan.trial, condition=plan.condition, **meta)
+
+
+def learning_subprograms(checked: CheckedProgram, program: str) -> list[str]:
+    """The programs ``program`` runs as actions, directly or not, that learn, by name."""
+    seen: set[str] = set()
+    todo = [program]
+    while todo:
+        for a in checked.programs[todo.pop()].actions:
+            if isinstance(a, ProgramAction) and a.program not in seen and a.program != program:
+                seen.add(a.program)
+                todo.append(a.program)
+    return sorted(n for n in seen if checked.programs[n].learn is not None)
+
+
+def _sub_rng(name: str) -> np.random.Generator:
+    """A sub-program table's own stream (reseeded per episode in a trial: :func:`reseed`)."""
+    return np.random.default_rng(list(name.encode("utf-8")))
 
 
 def new_learner(checked: CheckedProgram, program: str, rng: np.random.Generator) -> Learner:
@@ -144,7 +165,9 @@ def new_learner(checked: CheckedProgram, program: str, rng: np.random.Generator)
     if prog.procedural is not None and checked.robot is not None:
         proc = ProceduralPolicy(prog.procedural.features, checked.robot, rng,
                                 **dict(prog.procedural.params))
-    return Learner(prog, table, proc)
+    subtables = {n: new_table(checked.programs[n], _sub_rng(n))
+                 for n in learning_subprograms(checked, program)}
+    return Learner(prog, table, proc, subtables=subtables)
 
 
 def learner_from_policy(checked: CheckedProgram, policy: Mapping[str, Any],
@@ -170,7 +193,26 @@ def learner_from_policy(checked: CheckedProgram, policy: Mapping[str, Any],
     if policy.get("procedural") is not None and checked.robot is not None:
         proc = ProceduralPolicy.from_json(policy["procedural"], checked.robot, rng)
     memory = {e: SampleMemory.from_json(m) for e, m in (policy.get("references") or {}).items()}
-    return Learner(prog, table, proc, memory)
+    saved = policy.get("programs") or {}
+    wanted = learning_subprograms(checked, name)
+    strange = sorted(set(saved) - set(wanted))
+    if strange:
+        raise CblDataError(f"the policy holds Q-tables of {', '.join(strange)}, which program "
+                           f"'{name}' does not run as actions that learn")
+    subtables = {}
+    for n in wanted:
+        sub = checked.programs[n]
+        if n in saved:
+            t = QTable.from_json(saved[n], _sub_rng(n), start=starting_policy(sub),
+                                 where=f"programs.{n}")
+            if t.n_actions != len(sub.actions):
+                raise CblDataError(f"the policy's Q-table of '{n}' has {t.n_actions} actions; "
+                                   f"program '{n}' has {len(sub.actions)}")
+            _check_states(t, sub)
+        else:  # (a policy saved before programs learned as actions)
+            t = new_table(sub, _sub_rng(n))
+        subtables[n] = t
+    return Learner(prog, table, proc, memory, subtables)
 
 
 def _check_states(table: QTable, prog: ProgramDef) -> None:
@@ -191,6 +233,8 @@ def interpreter_for(checked: CheckedProgram, plant: Plant, learner: Learner, *,
     policies = {}
     if learner.table is not None:
         policies[learner.program.name] = QPolicy(learner.table, explore=explore, learning=learning)
+    for name, table in learner.subtables.items():
+        policies[name] = QPolicy(table, explore=explore, learning=learning)
     binder = (ProceduralBinder(learner.procedural, learning=learning) if learner.procedural
               else CyclingBinder(checked.robot))
     return Interpreter(checked, plant, params=params, policies=policies, binder=binder,
@@ -216,6 +260,9 @@ def reseed(interp: Interpreter, learner: Learner, plan: Plan, episode: int) -> N
         learner.table.rng.bit_generator.state = episode_seed(plan, episode, 3).bit_generator.state
     if learner.procedural is not None:
         learner.procedural.rng.bit_generator.state = episode_seed(plan, episode, 4).bit_generator.state
+    for i, name in enumerate(sorted(learner.subtables)):
+        learner.subtables[name].rng.bit_generator.state = \
+            episode_seed(plan, episode, 5 + i).bit_generator.state
 
 
 def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, Any]) -> None:
@@ -302,16 +349,18 @@ def run_trial(
         records = [EpisodeRecord(**r) for r in doc["records"]]
         saved = learner_from_policy(checked, doc["policy"], rng)
         learner.table, learner.procedural, learner.memory = saved.table, saved.procedural, saved.memory
+        learner.subtables = saved.subtables
         if doc.get("done"):
             return doc
     interp = interpreter_for(checked, plant, learner, params=params, observers=observers,
                              explore=explore, learning=learning)
     scenes_all = tuple(checked.robot.scenes) if checked.robot else ()
-    qpolicy = interp.policies.get(plan.program)
+    qpolicies = [p for p in interp.policies.values() if isinstance(p, QPolicy)]
     for episode in range(len(records), plan.episodes):
         stage_index, stage = plan.stage_of(episode)
-        if isinstance(qpolicy, QPolicy) and plan.explore_after is not None:
-            qpolicy.explore = episode < plan.explore_after
+        if plan.explore_after is not None:
+            for qpolicy in qpolicies:  # (the top program's and those it runs as actions)
+                qpolicy.explore = episode < plan.explore_after
         scene = choose_scene(plan, stage, episode, scenes_all)
         seed = int(episode_seed(plan, episode, 1).integers(2**31 - 1))
         reseed(interp, learner, plan, episode)
