@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 
 from cbl.errors import CblError, CblSyntaxError, ErrorList
 from cbl.lang import ast
+from cbl.lang.fmt import format_module
 from cbl.lang.parse import parse
 
 
@@ -188,3 +189,17 @@ def test_token_soup_raises_only_cbl_errors_many(text):
         parse(text)
     except CblError:
         pass
+
+
+def test_a_comma_may_separate_any_list_items_and_end_a_list():
+    """LANGUAGE.md s.1: a comma may also separate list items: policy rules, scenes and `only`
+    names too, with one after the last as in the other lists."""
+    text = ("robot dexter\npotential reach : x -> theta = quadratic()\n"
+            "program p { actions { reach(x, arm), } state (reach,)\n"
+            "  policy { (X,) => reach, (_) => reach, } goal (1) }\n"
+            "experiment e { program p stage 3 episodes { scenes small_front, small_left, "
+            "only arm_left, } }\n")
+    with_commas = parse(text, "t.cbl")
+    without = parse(text.replace(",", " "), "t.cbl")
+    assert [len(d.policy) for d in with_commas.decls if hasattr(d, "policy")] == [2]
+    assert format_module(with_commas) == format_module(without)
