@@ -142,6 +142,12 @@ def test_every_broken_declaration_is_reported():
     assert [e.span.line for e in errors] == [1, 3, 4]
 
 
+def test_an_indented_declaration_after_an_error_is_parsed_for_its_own():
+    errors = syntax_errors("program a {\n  polcy { }\n}\n  program b {\n    polcy { }\n  }\n"
+                           "experiment e {\n    program b\n    limit\n}\n")
+    assert [e.span.line for e in errors] == [2, 5, 9]
+
+
 def test_errors_render_with_caret():
     with pytest.raises(ErrorList) as e:
         parse("program p {\n  limit x\n}", "f.cbl")

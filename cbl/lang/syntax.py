@@ -17,7 +17,11 @@ from cbl.errors import CblError, CblSyntaxError, ErrorList, Span
 from cbl.lang.grammar import CLAUSE_KEYWORDS, DECLARATION_KEYWORDS, KEYWORDS, parser
 
 MAX_ERRORS = 20
-_DECL_START = re.compile(r"^(?:" + "|".join(DECLARATION_KEYWORDS) + r")\b", re.M)
+# Where a declaration starts, to go on after an error: a declaration keyword at column 1, or
+# indented (an experiment's own `program NAME` clause is told apart by the brace a program has)
+_DECL_START = re.compile(r"^(?:" + "|".join(DECLARATION_KEYWORDS) + r")\b"
+                         r"|^[ \t]+(?:" + "|".join(k for k in DECLARATION_KEYWORDS if k != "program")
+                         + r")\b|^[ \t]+program[ \t]+[A-Za-z_][A-Za-z0-9_]*[ \t]*\{", re.M)
 _SPACED_CALL = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)[ \t]+\(")
 _WORDS = {
     "NAME": "a name",
