@@ -26,6 +26,7 @@ class TypeDef:
     name: str
     dim: int | None  # None: the dimension depends on the resource (theta: n joints)
     doc: str = ""
+    references: tuple[str, ...] = ()  # the named references its signals have (q: center)
 
 
 @dataclass(frozen=True)
@@ -244,7 +245,10 @@ class _Reader(Tables):
             dim = v.get("dim")
             if dim is not None and (not isinstance(dim, int) or isinstance(dim, bool) or dim < 1):
                 raise self.fail(f"{k}.dim", "must be a positive integer (or absent)")
-            types[t] = TypeDef(t, dim, str(v.get("doc", "")))
+            refs = v.get("references", [])
+            if not isinstance(refs, list) or not all(isinstance(r, str) and r.isidentifier() for r in refs):
+                raise self.fail(f"{k}.references", "must be a list of names")
+            types[t] = TypeDef(t, dim, str(v.get("doc", "")), tuple(refs))
 
         effectors = {}
         for n, v in self.table(raw, "effectors", "effectors").items():

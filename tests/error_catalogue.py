@@ -44,8 +44,8 @@ CATALOGUE: list[tuple[str, str, int, int, tuple[str, ...]]] = [
      2, 18, ("followed by a space",)),
     ("syntax-character", "program p { limit 3 @ }", 1, 21, ("unexpected character '@'",)),
     ("syntax-string", 'import "a.cbl', 1, 8, ("unterminated string",)),
-    ("syntax-mixed-list", "program p { learn qlearning() procedural tree(features = [a, 1]) }",
-     1, 58, ("numbers", "names")),
+    ("syntax-mixed-list", "program p { actions { reach(x, arm) } learn qlearning() procedural tree(features = [a, 1]) }",
+     1, 84, ("numbers", "names")),
     ("syntax-as-on-program", "program p { actions { st as s } learn qlearning() }", 1, 26,
      ("'as' names a primitive",)),
     ("duplicate-clause", "program p { actions { reach(x, arm) } learn qlearning()\n"
@@ -187,7 +187,14 @@ CATALOGUE: list[tuple[str, str, int, int, tuple[str, ...]]] = [
      ("trials is a positive whole number",)),
     ("episodes-zero", "experiment e { program st stage 0 episodes { } }", 1, 33,
      ("episodes is a positive whole number",)),
+    # --- references the robot's types have ------------------------------------------------
+    ("center-on-x", "potential rc : x -> theta = quadratic(reference = center)", 1, 51,
+     ("type x has no reference 'center' on robot dexter",)),
+    ("sampled-on-x", "potential sx : x -> theta = quadratic(reference = sampled)", 1, 51,
+     ("reference = sampled draws configurations", "the CIT must be theta, not x")),
     # --- programs, declarations, experiments ----------------------------------------------
+    ("learns-with-no-actions", "program q { actions { } state () learn qlearning() }", 1, 9,
+     ("learns, but its 'actions' list none",)),
     ("needs-policy-or-learn", "program p { actions { reach(x, arm) } }", 1, 9,
      ("needs a 'policy' or a 'learn' clause",)),
     ("duplicate-potential", "potential reach : x -> theta = quadratic()", 1, 11,

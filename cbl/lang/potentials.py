@@ -64,6 +64,16 @@ def _reference(arg: ast.Arg, decl: ast.PotentialDecl, scope: Scope,
             problems.add("reference is an empty vector", v.span)
         return v.items
     if isinstance(v, ast.Name) and v.text in REFERENCE_NAMES:
+        cit, cot = decl.cit.text, decl.cot.text
+        if v.text == "sampled" and cit != cot:
+            problems.add(f"reference = sampled draws configurations of the motor resource "
+                         f"(type {cot}): the CIT must be {cot}, not {cit}", v.span)
+        elif v.text != "sampled" and scope.robot is not None and cit in scope.robot.types:
+            has = scope.robot.types[cit].references
+            if v.text not in has:
+                problems.add(f"type {cit} has no reference '{v.text}' on robot "
+                             f"{scope.robot.name}" + (f" (its references: {', '.join(has)})"
+                                                      if has else ""), v.span)
         return v.text
     shown = f"'{v.text}'" if isinstance(v, ast.Name) else "this"
     hint = did_you_mean(v.text, REFERENCE_NAMES) if isinstance(v, ast.Name) else ""

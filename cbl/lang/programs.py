@@ -30,6 +30,9 @@ def check_program(decl: ast.ProgramDecl, scope: Scope, problems: Problems) -> Pr
     procedural = check_procedural(decl.procedural, scope, problems) if decl.procedural else None
     if decl.policy is None and decl.learn is None:
         problems.add(f"program '{name}' needs a 'policy' or a 'learn' clause", decl.name.span)
+    if decl.learn is not None and not decl.actions:
+        problems.add(f"program '{name}' learns, but its 'actions' list none to choose from",
+                     decl.name.span)
     return ProgramDef(name, actions, items, policy, learn, rewards, goals,
                       _limit(decl.limit, problems), procedural, decl.span)
 
