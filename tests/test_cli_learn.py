@@ -35,6 +35,10 @@ def test_learn_unknown_experiment_is_a_usage_error(tmp_path):
     out = subprocess.run([sys.executable, "-m", "cbl.cli", "learn", str(PROGRAM), "--experiment",
                           "nope", "--out", str(tmp_path)], capture_output=True, text=True)
     assert out.returncode == 2 and "unknown experiment 'nope'" in out.stderr
+    out = subprocess.run([sys.executable, "-m", "cbl.cli", "learn", str(PROGRAM), "--experiment",
+                          "planar_staged", "--experiment", "planar_staged", "--out", str(tmp_path)],
+                         capture_output=True, text=True)
+    assert out.returncode == 2 and "--experiment planar_staged is given twice" in out.stderr
 
 
 def _learn(*args):

@@ -82,6 +82,13 @@ def test_query_prints_the_binding_psi_chooses(tmp_path):
     assert bad.returncode == 2 and "unknown context feature 'colour'" in bad.stderr
     bad = cbl("query", "p.json", "reach", "position=inf,-inf,1", cwd=tmp_path)
     assert bad.returncode == 2 and "takes finite numbers" in bad.stderr
+    bad = cbl("query", "p.json", "reach", "volume=0.1", "volume=0.2", cwd=tmp_path)
+    assert bad.returncode == 2 and "'volume' is given twice" in bad.stderr
+    bad = cbl("query", "p.json", "touch <| touch", cwd=tmp_path)
+    assert bad.returncode == 2 and "joins different objectives" in bad.stderr
+    tight = cbl("query", "p.json", "touch(f,hand)<|reach(x,arm)", "position=0.5,-0.3,0.8",
+                "velocity=0,0.2,0", "volume=0.0005", cwd=tmp_path)
+    assert tight.returncode == 0 and tight.stdout == q.stdout, tight.stderr
 
 
 def test_run_puts_the_fallen_large_ball_back_and_says_so(tmp_path):

@@ -40,3 +40,16 @@ def test_a_tree_too_wide_to_read_is_drawn_as_its_text(tmp_path):
     figures.plot_trees([(REACH.text, view, p.encoder, labels)], drawn, "psi", p.describe(REACH.text))
     figures._plot_text(p.describe(REACH.text), text, "psi")
     assert drawn.read_bytes() == text.read_bytes()
+
+
+def test_the_policy_table_says_where_the_values_tie():
+    from cbl.learn.figures import policy_table
+
+    table = {"entries": [{"state": ["X", "0"], "values": [0.5, 0.2, 0.5]},
+                         {"state": ["1", "1"], "values": [0.0, 0.9, 0.1]}]}
+    text = policy_table(table, ["a", "b", "c"]).splitlines()
+    assert text[1].split() == ["(1,1)", "b", "0.900"]
+    assert text[2].split()[:5] == ["(X,0)", "a", "0.500", "tied", "with"] and text[2].endswith("with c")
+    assert text[-1].startswith("(tied: the first listed")
+    untied = policy_table({"entries": table["entries"][1:]}, ["a", "b", "c"])
+    assert "tied" not in untied

@@ -49,6 +49,9 @@ def run(args: argparse.Namespace) -> int:
     plant_label = args.plant + "".join(f", {v:g} Hz physics" for _, v in plant_options)
     checked = load_program(args.file)
     names = args.experiment or list(checked.experiments)
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise CblUsageError(f"--experiment {', '.join(twice)} is given twice")
     if not names:
         raise CblUsageError(f"{args.file} declares no experiment")
     for n in names:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 
 from cbl.errors import CblUsageError, did_you_mean
 
@@ -51,9 +52,15 @@ def _action_key(name: str, keys: list[str]) -> str:
     objectives (``touch <| reach``; ranked by the product of theirs)."""
     if name in keys:
         return name
+    spaced = {re.sub(r"\s+", "", k): k for k in keys}  # reach(x,arm) is reach(x, arm)
+    if re.sub(r"\s+", "", name) in spaced:
+        return spaced[re.sub(r"\s+", "", name)]
     parts = [p.strip() for p in name.split("<|")]
     if len(parts) > 1:  # each part as a single name ('touch <| reach' works too)
-        return " <| ".join(_action_key(p, keys) for p in parts)
+        got = [_action_key(p, keys) for p in parts]
+        if len(set(got)) < len(got):
+            raise CblUsageError(f"'{name}': a composite joins different objectives")
+        return " <| ".join(got)
     single = [k for k in keys if k.startswith(f"{name}(")]
     if len(single) == 1:
         return single[0]
@@ -66,10 +73,14 @@ def _action_key(name: str, keys: list[str]) -> str:
 
 def _context(items: list[str], features: tuple[str, ...], robot) -> dict[str, object]:
     ctx: dict[str, object] = {f: None for f in features}
+    given: set[str] = set()
     for item in items:
         k, eq, v = item.partition("=")
         if not eq or not k:
             raise CblUsageError(f"context '{item}': write FEATURE=VALUE")
+        if k in given:
+            raise CblUsageError(f"context feature '{k}' is given twice")
+        given.add(k)
         if k not in features:
             raise CblUsageError(f"unknown context feature '{k}'{did_you_mean(k, list(features))}")
         f = robot.features[k]

@@ -74,14 +74,22 @@ def policy_table(qtable: dict[str, Any] | None, actions: Sequence[str]) -> str:
     if not qtable:
         return "no Q-table (the program does not learn)\n"
     rows = []
+    tied = False
     for e in qtable["entries"]:
         v = np.array(e["values"])
-        a = int(np.argmax(v))
-        rows.append((state_text(e["state"]), actions[a], f"{v[a]:.3f}"))
+        best = np.flatnonzero(v == v.max())
+        a = int(best[0])
+        q = f"{v[a]:.3f}"
+        if len(best) > 1:  # the table does not tell them apart: a run picks one of them
+            tied = True
+            q += "  tied with " + "; ".join(actions[int(b)] for b in best[1:])
+        rows.append((state_text(e["state"]), actions[a], q))
     w0 = max((len(r[0]) for r in rows), default=5)
     w1 = max((len(r[1]) for r in rows), default=6)
     out = [f"{'state':<{w0}}  {'greedy action':<{w1}}  Q"]
     out += [f"{s:<{w0}}  {a:<{w1}}  {q}" for s, a, q in sorted(rows)]
+    if tied:
+        out.append("(tied: the first listed in `actions` is shown; a run may take any of them)")
     return "\n".join(out) + "\n"
 
 
