@@ -138,6 +138,10 @@ def test_policy_graph_highlights_the_current_state(recorded):
     assert big == ["s:1"]  # the last episode ended in (1)
     assert {"first": "s:X", "second": "a:X|0"} in [e if isinstance(e, dict) else
                                                    {"first": e[0], "second": e[1]} for e in edges[-1]]
+    # the whole graph is sent when it grew; a step that only moved the current state sends
+    # the colours and sizes alone (the viewer joins them with the last nodes)
+    assert len(ids) < len(radii) and len(edges) == len(ids)
+    assert len(radii[-1]) == len(last)
 
 
 def test_text_logs_tell_the_story(recorded):

@@ -54,39 +54,55 @@ class PolicyGraph:
         self.actions: dict[tuple[State, int], str] = {}  # (state, action) -> action text
         self.edges: dict[tuple[str, str], None] = {}
         self.current: State | None = None
+        self._shape: tuple | None = None  # the drawing less the current state, while unchanged
 
     def visit(self, state: State) -> bool:
         """``state`` is now current; True when the picture changed."""
         changed = state != self.current or state not in self.states
-        self.states.setdefault(state, None)
+        self._add_state(state)
         self.current = state
         return changed
 
     def transition(self, t: Transition) -> None:
-        self.states.setdefault(t.state, None)
-        self.states.setdefault(t.next_state, None)
+        self._add_state(t.state)
+        self._add_state(t.next_state)
         label = self.labels[t.action] if 0 <= t.action < len(self.labels) else t.action_text
-        self.actions.setdefault((t.state, t.action), label)
+        if (t.state, t.action) not in self.actions:
+            self.actions[(t.state, t.action)] = label
+            self._shape = None
         a = _action_id(t.state, t.action)
-        self.edges.setdefault((_state_id(t.state), a), None)
-        self.edges.setdefault((a, _state_id(t.next_state)), None)
+        for edge in ((_state_id(t.state), a), (a, _state_id(t.next_state))):
+            if edge not in self.edges:
+                self.edges[edge] = None
+                self._shape = None
         self.current = t.next_state
 
     def snapshot(self) -> GraphSnapshot:
-        ids, labels, colors, radii = [], [], [], []
-        for st in self.states:
-            ids.append(_state_id(st))
-            labels.append(state_label(st))
-            current = st == self.current
-            colors.append(CURRENT if current else GOAL if self._goal(st) else VISITED)
-            radii.append(RADIUS["current" if current else "state"])
-        for (st, a), text in self.actions.items():
-            ids.append(_action_id(st, a))
-            labels.append(text)
-            colors.append(ACTION)
-            radii.append(RADIUS["action"])
-        return GraphSnapshot(tuple(ids), tuple(labels), tuple(colors), tuple(radii),
-                             tuple(self.edges))
+        if self._shape is None:
+            ids, labels, colors, radii = [], [], [], []
+            for st in self.states:
+                ids.append(_state_id(st))
+                labels.append(state_label(st))
+                colors.append(GOAL if self._goal(st) else VISITED)
+                radii.append(RADIUS["state"])
+            for (st, a), text in self.actions.items():
+                ids.append(_action_id(st, a))
+                labels.append(text)
+                colors.append(ACTION)
+                radii.append(RADIUS["action"])
+            index = {st: i for i, st in enumerate(self.states)}
+            self._shape = (tuple(ids), tuple(labels), colors, radii, tuple(self.edges), index)
+        ids, labels, colors, radii, edges, index = self._shape
+        i = index.get(self.current) if self.current is not None else None
+        if i is not None:
+            colors, radii = list(colors), list(radii)
+            colors[i], radii[i] = CURRENT, RADIUS["current"]
+        return GraphSnapshot(ids, labels, tuple(colors), tuple(radii), edges)
+
+    def _add_state(self, state: State) -> None:
+        if state not in self.states:
+            self.states[state] = None
+            self._shape = None
 
     def _goal(self, s: State) -> bool:
         return any(g.matches(s) for g in self.goals)
