@@ -273,3 +273,16 @@ def test_imports_neither_mujoco_nor_rerun():
             "print('ok')")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0 and "ok" in out.stdout, out.stderr
+
+
+def test_a_recording_sees_the_arms_and_the_ball_in_the_mujoco_recordings_frame(dexter):
+    """scene_points: each arm from shoulder to control point and the ball's centre, mirrored in
+    y as the MuJoCo plant's world is (a ball on the robot's left, y < 0, shows at y > 0)."""
+    p = KinematicPlant(dexter)
+    p.reset("small_left", 0)
+    pts = p.scene_points()
+    assert set(pts) == {"arm_left", "arm_right", "ball"}
+    assert p.ball.position[1] < 0 < pts["ball"][1]
+    left = pts["arm_left"]
+    assert left.shape == (4, 3) and np.allclose(left[3], p.arm("left").cp * [1, -1, 1])
+    assert pts["arm_left"][0, 1] > 0 > pts["arm_right"][0, 1]  # the left shoulder on world +y

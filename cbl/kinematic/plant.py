@@ -175,6 +175,23 @@ class KinematicPlant:
         """The hand's fingertip contact now (forces without sensor noise)."""
         return self._contact(side)
 
+    def scene_points(self) -> dict[str, np.ndarray]:
+        """What a recording shows of this plant (``cbl.record.scene``): each arm as its shoulder,
+        elbow, wrist and control point, and the ball's centre, in the frame of the MuJoCo
+        plant's recordings (its world: the robot frame mirrored in y), so that both plants'
+        recordings look alike."""
+        out = {}
+        for side in SIDES:
+            k = self.body.fk(side)
+            pts = np.array([k.geometry.shoulder, k.elbow, k.wrist, k.cp])
+            pts[:, 1] *= -1.0
+            out[f"arm_{side}"] = pts
+        if self.ball is not None:
+            c = self.ball.position.copy()
+            c[1] = -c[1]
+            out["ball"] = c
+        return out
+
     @property
     def perception(self) -> Perception:
         return self._perception
