@@ -115,6 +115,21 @@ def test_recording_the_runs(tmp_path):
     assert any("scene hidden" in str(e) for e in episodes)  # :scene starts a new episode
 
 
+def test_runs_without_a_reset_go_on_along_the_tick_timeline(tmp_path):
+    """Each :run counts its ticks from 0 while the plant's time goes on: the recording's tick
+    follows the plant's time (it stalled on the first run's last tick)."""
+    path = tmp_path / "two.rrd"
+    repl = Repl(plant="planar", out=io.StringIO(), err=io.StringIO())
+    repl.start(str(PLANAR), record=str(path))
+    run_lines(repl, [":scene front", ":run reach(x_sat, arm)", ":run reach_touch"])
+    rec = read_recording(path)
+    e = rec[P.controller("reach(x_sat, arm)", "phi")]
+    ticks, _ = e.scalars(P.TICK)
+    times, _ = e.scalars(P.SIM_TIME)
+    dt = float(times[1] - times[0]) / float(ticks[1] - ticks[0])
+    assert np.allclose(np.asarray(times) / dt, ticks) and len(set(ticks)) == len(ticks)
+
+
 def test_record_target_checked_at_once(tmp_path):
     out, err = io.StringIO(), io.StringIO()
     repl = Repl(plant="planar", out=out, err=err)

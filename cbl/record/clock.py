@@ -36,8 +36,12 @@ class Clock:
         self._end_tick, self._end_time = self.global_tick(), self.global_time()
 
     def at(self, tick: int, time: float) -> None:
-        """The plant is at ``tick`` and ``time`` of its episode."""
+        """The plant is at ``tick`` and ``time`` of its episode. Where the control step is
+        known the plant's time counts the ticks: a REPL's runs each count their ticks from 0
+        while the plant's time goes on between them."""
         self._started = True
+        if self.dt:
+            tick = max(tick, round(time / self.dt))
         self.tick, self.time = max(tick, self.tick), max(time, self.time)
         self._end_tick = max(self._end_tick, self.global_tick())
         self._end_time = max(self._end_time, self.global_time())
