@@ -96,3 +96,31 @@ def test_bad_recording_is_a_usage_error(tmp_path: Path, name: str, words: str):
         (tmp_path / name).write_text("x")
     with pytest.raises(CblUsageError, match=words):
         view.command(_args(str(tmp_path / name), "--web"))
+
+
+def test_a_killed_cbl_view_stops_the_viewer_it_started(rrd: Path):
+    """SIGTERM to `cbl view --web` ends the Rerun server too (it outlived cbl, holding its
+    ports, and the next `cbl view` then served the old recording at the address it printed)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    ports = []
+    for _ in range(2):
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            ports.append(s.getsockname()[1])
+    p = subprocess.Popen([sys.executable, "-m", "cbl.cli", "view", str(rrd), "--web", "--port",
+                          str(ports[0]), "--grpc-port", str(ports[1])],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 30
+    while time.time() < deadline and not viewer.listening("127.0.0.1", ports[1]):
+        time.sleep(0.1)
+    assert viewer.listening("127.0.0.1", ports[1])
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=30) == 128 + signal.SIGTERM
+    deadline = time.time() + 10
+    while time.time() < deadline and viewer.listening("127.0.0.1", ports[1]):
+        time.sleep(0.1)
+    assert not viewer.listening("127.0.0.1", ports[1])

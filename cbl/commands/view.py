@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import subprocess
 from pathlib import Path
 from urllib.parse import quote
@@ -68,7 +69,22 @@ def run(args: argparse.Namespace) -> int:
     if args.web:
         print(f"serving {args.recording} at {web_url(args.port, args.grpc_port, args.bind)} "
               "(Ctrl-C stops)")
+    child = subprocess.Popen(cmd)
+    previous = signal.getsignal(signal.SIGTERM)
+
+    def stop(signum, frame):  # a `kill` of cbl stops the viewer it started, not only cbl
+        child.terminate()
+        raise SystemExit(128 + signum)
+
+    signal.signal(signal.SIGTERM, stop)
     try:
-        return subprocess.call(cmd)
-    except KeyboardInterrupt:
+        return child.wait()
+    except KeyboardInterrupt:  # (Ctrl-C reaches the viewer too: it is in the same group)
+        child.terminate()
+        child.wait()
         return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        if child.poll() is None:
+            child.terminate()
+            child.wait()
