@@ -14,6 +14,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+import _args  # benchmarks/_args.py: the shared argument types
 
 REPO = Path(__file__).resolve().parents[1]
 TARGET = 4.0
@@ -39,7 +40,7 @@ def medians(a: list[str], b: list[str], runs: int) -> tuple[float, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=9)
+    ap.add_argument("--runs", type=_args.positive, default=9)
     runs = ap.parse_args().runs
     py = sys.executable
     check = [py, "-m", "cbl.cli", "check", "-q", "programs/reach_touch.cbl"]

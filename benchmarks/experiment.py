@@ -22,6 +22,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+import _args  # benchmarks/_args.py: the shared argument types
 
 ROOT = Path(__file__).resolve().parents[1]
 FILE = ROOT / "programs" / "experiments.cbl"
@@ -81,11 +82,11 @@ def sample(plant_kind: str, trials: int, episodes: int, **options: float) -> dic
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic"))
-    ap.add_argument("--sample", type=int, default=2, help="trials per condition to time")
-    ap.add_argument("--episodes", type=int, default=200)
-    ap.add_argument("--trials", type=int, default=100, help="trials of the full run")
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
-    ap.add_argument("--physics-hz", type=float, help="MuJoCo's physics rate (default: the plant's, 500)")
+    ap.add_argument("--sample", type=_args.positive, default=2, help="trials per condition to time")
+    ap.add_argument("--episodes", type=_args.positive, default=200)
+    ap.add_argument("--trials", type=_args.positive, default=100, help="trials of the full run")
+    ap.add_argument("--jobs", type=_args.positive, default=os.cpu_count() or 1)
+    ap.add_argument("--physics-hz", type=_args.rate, help="MuJoCo's physics rate (default: the plant's, 500)")
     ap.add_argument("--full", action="store_true", help="run the whole thing with cbl learn")
     ap.add_argument("--out", type=Path, help="with --full: keep cbl learn's outputs here (else a "
                     "temporary folder)")

@@ -20,6 +20,7 @@ from collections import Counter, defaultdict
 from pathlib import Path
 
 import numpy as np
+import _args  # benchmarks/_args.py: the shared argument types
 
 ROOT = Path(__file__).resolve().parents[1]
 FILE = ROOT / "programs" / "experiments.cbl"
@@ -34,11 +35,11 @@ def short(action: str) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--trials", type=int, default=20)
-    ap.add_argument("--repeats", type=int, default=4, help="greedy runs per scene and trial")
+    ap.add_argument("--trials", type=_args.positive, default=20)
+    ap.add_argument("--repeats", type=_args.positive, default=4, help="greedy runs per scene and trial")
     ap.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic"))
-    ap.add_argument("--physics-hz", type=float, default=None)
-    ap.add_argument("--paths", type=int, default=12, help="commonest paths shown per policy")
+    ap.add_argument("--physics-hz", type=_args.rate, default=None)
+    ap.add_argument("--paths", type=_args.positive, default=12, help="commonest paths shown per policy")
     a = ap.parse_args()
 
     from cbl.lang.load import load_program

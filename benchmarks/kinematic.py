@@ -26,6 +26,7 @@ from cbl.lang.load import load_program
 from cbl.plants import run_params
 from cbl.robot import robot_by_name
 from cbl.runtime.interpreter import Interpreter
+import _args  # benchmarks/_args.py: the shared argument types
 
 PROGRAM = Path(__file__).resolve().parents[1] / "programs" / "reach_touch_by_hand.cbl"
 
@@ -87,8 +88,8 @@ def mujoco_plant(robot):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--ticks", type=int, default=5000)
-    ap.add_argument("--episodes", type=int, default=20)
+    ap.add_argument("--ticks", type=_args.positive, default=5000)
+    ap.add_argument("--episodes", type=_args.positive, default=20)
     args = ap.parse_args()
     robot = robot_by_name("dexter")
     checked = load_program(PROGRAM)

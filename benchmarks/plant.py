@@ -42,12 +42,14 @@ import mujoco
 import numpy as np
 
 import cbl.sim
+from cbl.errors import CblError
 from cbl.control.compose import Composite
 from cbl.lang.load import load_program
 from cbl.plants import run_params
 from cbl.runtime.interpreter import Interpreter
 from cbl.runtime.predicates import Predicate
 from cbl.sim.plant import MujocoPlant
+import _args  # benchmarks/_args.py: the shared argument types
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRAM = "reach_touch_by_hand"
@@ -276,16 +278,21 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--scene", default="small_front")
-    ap.add_argument("--repeats", type=int, default=7, help="runs of each episode; fastest kept")
-    ap.add_argument("--chunks", type=int, default=60, help="chunks of 20 ticks for the tick figure")
+    ap.add_argument("--repeats", type=_args.positive, default=7, help="runs of each episode; fastest kept")
+    ap.add_argument("--chunks", type=_args.positive, default=60, help="chunks of 20 ticks for the tick figure")
     ap.add_argument("--clock", choices=("wall", "process"), default="wall")
-    ap.add_argument("--physics-hz", type=float, default=500.0)
-    ap.add_argument("--control-hz", type=float, default=100.0)
+    ap.add_argument("--physics-hz", type=_args.rate, default=500.0)
+    ap.add_argument("--control-hz", type=_args.rate, default=100.0)
     a = ap.parse_args()
     global clock
     clock = time.process_time if a.clock == "process" else time.perf_counter
     checked = load_program(ROOT / "programs" / f"{PROGRAM}.cbl")
-    plant = cbl.sim.load(checked.robot, physics_hz=a.physics_hz, control_hz=a.control_hz)
+    if a.scene not in checked.robot.scenes:
+        ap.error(f"--scene {a.scene}: robot dexter's scenes are {', '.join(checked.robot.scenes)}")
+    try:
+        plant = cbl.sim.load(checked.robot, physics_hz=a.physics_hz, control_hz=a.control_hz)
+    except CblError as e:
+        ap.error(e.message)
     episode(checked, plant, a.scene, a.seeds[0])  # warm up (imports, first allocations)
     report_episodes(checked, plant, a.scene, a.seeds, a.repeats)
     report_tick(plant, a.chunks)

@@ -32,6 +32,7 @@ from cbl.lang.checked import (  # noqa: E402
     CheckedProgram, ControllerAction, PotentialDef, PrimitiveDef, ProgramDef, Slot, StateItem)
 from cbl.record import Recorder  # noqa: E402
 from cbl.runtime.observer import Observer, PrimitiveSample, TickView  # noqa: E402
+import _args  # benchmarks/_args.py: the shared argument types
 
 KEYS = ("reach(x_sat, arm_left)", "touch(f_hand_left, hand_left)")
 
@@ -151,9 +152,9 @@ def _line(name: str, bare: float, rec: float, note: str = "") -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--ticks", type=int, default=3000)
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--episodes", type=int, default=6)
+    ap.add_argument("--ticks", type=_args.positive, default=3000)
+    ap.add_argument("--repeats", type=_args.positive, default=3)
+    ap.add_argument("--episodes", type=_args.positive, default=6)
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)

@@ -21,6 +21,7 @@ import numpy as np
 from cbl.control import Composite, Primitive
 from cbl.lang.checked import PotentialDef
 from cbl.robot import EffectorDef, Robot, SensorDef, TypeDef
+import _args  # benchmarks/_args.py: the shared argument types
 
 ARM, HAND = np.arange(7), np.arange(7, 11)
 
@@ -145,8 +146,8 @@ def per_tick_us(fns: list[Callable[[], object]], ticks: int, rounds: int) -> lis
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--ticks", type=int, default=2000, help="ticks per timed round")
-    ap.add_argument("--rounds", type=int, default=30)
+    ap.add_argument("--ticks", type=_args.positive, default=2000, help="ticks per timed round")
+    ap.add_argument("--rounds", type=_args.positive, default=30)
     args = ap.parse_args()
     plant = PresetPlant()
     reach = Primitive(PotentialDef("reach", "x", "theta", "quadratic"), "x_sat", "arm", plant)

@@ -75,6 +75,9 @@ def theirs() -> float:
 
 
 def main() -> None:
+    import argparse
+
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()  # (no options)
     a = ours()
     try:
         b = theirs()
