@@ -156,9 +156,13 @@ class Recorder(Observer):
         if result.program in self.actions:
             return
         self._sync()
+        own = sum(1 for t in result.transitions if t.depth == depth)
+        nested = len(result.transitions) - own
         self._text(P.path(P.LOG, result.program),
                    f"{'  ' * depth}{result.program} ends: {result.outcome}, predicate "
-                   f"{result.predicate}, {len(result.transitions)} transitions, {result.ticks} ticks",
+                   f"{result.predicate}, {own} transitions"
+                   + (f" (and {nested} of the programs it ran)" if nested else "")
+                   + f", {result.ticks} ticks",
                    _LEVEL.get(result.outcome, rr.TextLogLevel.WARN))
 
     def on_episode_end(self, result: EpisodeResult, context: Mapping[str, object]) -> None:
