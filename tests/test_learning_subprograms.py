@@ -89,3 +89,18 @@ def test_a_saved_table_is_checked_against_its_program(checked):
     policy["programs"] = {"reach_only": policy["programs"]["look"]}
     with pytest.raises(CblDataError, match="Q-tables of reach_only"):
         learner_from_policy(checked, policy, rng)
+
+
+def test_a_flat_policy_with_unperceived_features_loads_back():
+    """A discrete feature's state item is X while it is not perceived: a table with such states
+    (flat_reach_touch's start state is all X) is one its program can be in."""
+    from cbl.lang.load import load_program
+
+    checked = load_program(ROOT / "programs" / "experiments.cbl")
+    plan = plan_of(checked.experiments["flat"], seed=0, trial=0, episodes=3)
+    plan = with_program(plan, ROOT / "programs" / "experiments.cbl", checked)
+    doc = run_trial(checked, plan, make_plant("kinematic", checked.robot), greedy_runs=False)
+    states = [tuple(e["state"]) for e in doc["policy"]["qtable"]["entries"]]
+    assert any(s[-1] == "X" for s in states)  # motion not perceived
+    back = learner_from_policy(checked, doc["policy"], np.random.default_rng(0))
+    assert sorted(back.table.states()) == sorted(states)

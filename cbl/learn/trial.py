@@ -219,10 +219,12 @@ def _check_states(table: QTable, prog: ProgramDef) -> None:
     """Every state of a loaded Q-table is one of ``prog``'s: one symbol per state item, each
     a value that item takes."""
     items = prog.state
+    # a feature's item is one of its values, or X while the feature is not perceived
+    symbols = [(*it.values, "X") if it.kind == "feature" else it.values for it in items]
     for state in table.states():
-        if len(state) != len(items) or any(s not in it.values for s, it in zip(state, items)):
+        if len(state) != len(items) or any(s not in v for s, v in zip(state, symbols)):
             shown = "(" + ", ".join(state) + ")"
-            want = "(" + ", ".join(f"{it.name}: {'/'.join(it.values)}" for it in items) + ")"
+            want = "(" + ", ".join(f"{it.name}: {'/'.join(v)}" for it, v in zip(items, symbols)) + ")"
             raise CblDataError(f"the policy's Q-table has state {shown}, which program "
                                f"'{prog.name}' cannot be in; its states are {want}")
 
