@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 from types import ModuleType
 
@@ -19,9 +20,16 @@ from cbl.errors import CblError, CblUsageError
 COMMANDS = ("check", "fmt", "run", "learn", "query", "repl", "view")
 
 
+def _terminate(signum, frame):
+    """SIGTERM ends a command as Ctrl-C does: its recording and progress are closed."""
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
     args_in = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in args_in
+    if argv is None:  # (the real command line, not a test calling main)
+        signal.signal(signal.SIGTERM, _terminate)
     try:
         return _dispatch(args_in)
     except KeyboardInterrupt:
@@ -40,6 +48,12 @@ def main(argv: list[str] | None = None) -> int:
         print(e.render(), file=sys.stderr)
         return 1
     except BrokenPipeError:
+        return 1
+    except OSError as e:  # the file system said no (a name too long, a folder not writable, ...)
+        if debug:
+            raise
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"cbl: error: {where}{e.strerror or e}", file=sys.stderr)
         return 1
     except Exception as e:  # a bug in CBL: say so briefly; --debug shows the traceback
         if debug:

@@ -148,3 +148,13 @@ def test_real_entry_point_no_heavy_imports(programs_dir, bad_file):
     r = subprocess.run([sys.executable, "-m", "cbl.cli", "check", str(bad_file)],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 1 and "Traceback" not in r.stderr and "^" in r.stderr
+
+
+def test_a_file_name_the_system_refuses_is_one_line(tmp_path):
+    import subprocess
+
+    long = tmp_path / ("a" * 300 + ".cbl")
+    out = subprocess.run([sys.executable, "-m", "cbl.cli", "check", str(long)],
+                         capture_output=True, text=True)
+    assert out.returncode == 1 and out.stderr.startswith("cbl: error: ")
+    assert "name too long" in out.stderr.lower() and "Traceback" not in out.stderr

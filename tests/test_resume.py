@@ -338,3 +338,17 @@ def test_a_refused_resume_names_every_file_that_changed(tmp_path):
         wanted = {**saved, **{k: 1 if k == "seed" else "b" for k in changed}}
         with pytest.raises(CblDataError, match=re.escape(says)):
             _check_resumable(tmp_path / "t.json", saved, wanted)
+
+
+def test_sigterm_ends_a_run_as_ctrl_c_does(tmp_path):
+    """`kill` (SIGTERM) closes the recording and keeps the progress, as Ctrl-C does: the .rrd
+    reads back (it had no footer) and the run resumes."""
+    progress = tmp_path / "p.json"
+    p = cbl(*run_args(progress, 2000, "--record", "t.rrd"), cwd=tmp_path)
+    deadline = time.time() + 300
+    while time.time() < deadline and not (progress.exists() and len(records(progress)) >= 3):
+        time.sleep(0.02)
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=60) == 130 and "cbl: interrupted" in p.stderr.read()
+    assert read_recording(tmp_path / "t.rrd").entities
+    assert 3 <= len(records(progress)) < 2000
