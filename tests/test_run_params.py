@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import dataclasses
 
 import pytest
@@ -43,3 +45,22 @@ def test_a_bad_gain_is_a_one_line_resource_error(bad):
     with pytest.raises(CblResourceError, match=r"\[planar\.control\]: gain must be a finite number") as e:
         run_params("planar", with_control(gain=bad))
     assert "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("options, words", [
+    ({"gain": 0.0}, "gain must be > 0"),
+    ({"gain": -1.0}, "gain must be > 0"),
+    ({"law": "foo"}, "law must be one of pinv, transpose"),
+    ({"action_ticks": 0}, "action_ticks must be a whole number >= 1"),
+    ({"undefined_after": 0}, "undefined_after must be a whole number >= 1"),
+    ({"max_step": -1.0}, "max_step must be > 0"),
+    ({"predicate": {"bogus": 1}}, "predicate: unknown option 'bogus'"),
+    ({"predicate": {"epsilon": "x"}}, "predicate.epsilon must be a finite number"),
+    ({"predicate": {"noise_cap": float("inf")}}, "predicate.noise_cap must be a finite number"),
+    ({"predicate": {"lag": 0}}, "lag must be an integer >= 1"),
+])
+def test_run_parameters_that_cannot_run_are_refused_when_read(options, words):
+    """Each is refused where the robot description is read, naming it, not at the first
+    controller (or never: a gain of 0 ran every episode to its limit without moving)."""
+    with pytest.raises(ValueError, match=re.escape(words)):
+        RunParams(**options)

@@ -40,19 +40,30 @@ class RunParams:
     restores: int = 0
 
     def __post_init__(self) -> None:
-        for name in ("action_ticks", "min_ticks", "episode_ticks", "default_limit",
-                     "undefined_after", "restores"):
+        for name, least in (("action_ticks", 1), ("min_ticks", 0), ("episode_ticks", 0),
+                            ("default_limit", 1), ("undefined_after", 1), ("restores", 0)):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-                raise ValueError(f"{name} must be a whole number >= 0, not {v!r}")
+            if isinstance(v, bool) or not isinstance(v, int) or v < least:
+                raise ValueError(f"{name} must be a whole number >= {least}, not {v!r}")
         for name in ("gain", "max_step", "damping"):
             v = getattr(self, name)
             if v is None and name != "gain":
                 continue
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise ValueError(f"{name} must be a finite number, not {v!r}")
+        # (a gain of 0 never moves the robot: every run would end at its limits)
+        for name, ok, why in (("gain", self.gain > 0, "> 0"),
+                              ("max_step", self.max_step is None or self.max_step > 0, "> 0"),
+                              ("damping", self.damping is None or self.damping >= 0, ">= 0")):
+            if not ok:
+                raise ValueError(f"{name} must be {why}, not {getattr(self, name)!r}")
+        from cbl.control.compose import LAWS
+
+        if self.law not in LAWS:
+            raise ValueError(f"law must be one of {', '.join(LAWS)}, not {self.law!r}")
         if not isinstance(self.predicate, Mapping):
             raise ValueError(f"predicate must be a table of options, not {self.predicate!r}")
+        _check_predicate(self.predicate)
 
     def composite_options(self) -> dict[str, Any]:
         opts: dict[str, Any] = {"law": self.law, "gain": self.gain}
@@ -61,3 +72,23 @@ class RunParams:
         if self.damping is not None:
             opts["damping"] = self.damping
         return opts
+
+
+def _check_predicate(options: Mapping[str, Any]) -> None:
+    """The convergence estimator's options, as it takes them: known names, finite numbers
+    (epsilon_abs may be none), in the ranges it accepts."""
+    import inspect
+
+    from cbl.control.predicate import ConvergenceEstimator
+    from cbl.errors import CblError
+
+    known = [p for p in inspect.signature(ConvergenceEstimator.__init__).parameters if p != "self"]
+    for k, v in options.items():
+        if k not in known:
+            raise ValueError(f"predicate: unknown option '{k}' (known: {', '.join(known)})")
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"predicate.{k} must be a finite number, not {v!r}")
+    try:
+        ConvergenceEstimator(**options)
+    except CblError as e:
+        raise ValueError(f"predicate: {e.message}") from None
