@@ -198,3 +198,21 @@ def test_a_reference_is_drawn_by_the_condition_that_learns_the_same_program(tmp_
     assert ref.curve_for("flat_reach_touch").condition == "flat"
     assert ref.curve_for("other").condition == "flat"  # none learns it: the first
     assert ref.optima == {"flat_reach_touch": {"a": 0.2}, "reach_touch": {"a": 0.5}}
+
+
+def test_a_second_learn_on_the_same_out_is_refused_while_the_first_runs(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "o"
+    args = [sys.executable, "-m", "cbl.cli", "learn", str(PROGRAM), "--experiment", "planar_staged",
+            "--trials", "200", "--jobs", "1", "--plant", "planar", "--out", str(out)]
+    first = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(out.glob("trials/*/trial-*.json")):
+        time.sleep(0.05)
+    second = subprocess.run(args[:-2] + ["--seed", "5", "--out", str(out)], capture_output=True,
+                            text=True, timeout=120)
+    first.send_signal(signal.SIGINT)
+    first.wait(timeout=60)
+    assert second.returncode == 2 and "is in use by another cbl process" in second.stderr

@@ -352,3 +352,18 @@ def test_sigterm_ends_a_run_as_ctrl_c_does(tmp_path):
     assert p.wait(timeout=60) == 130 and "cbl: interrupted" in p.stderr.read()
     assert read_recording(tmp_path / "t.rrd").entities
     assert 3 <= len(records(progress)) < 2000
+
+
+def test_a_second_run_on_the_same_progress_is_refused_while_the_first_runs(tmp_path):
+    progress = tmp_path / "p.json"
+    first = cbl(*run_args(progress, 2000), cwd=tmp_path)
+    deadline = time.time() + 300
+    while time.time() < deadline and not progress.exists():
+        time.sleep(0.02)
+    second = cbl(*run_args(progress, 5), "--resume", cwd=tmp_path)
+    assert second.wait(timeout=120) == 2 and "in use by another cbl process" in second.stderr.read()
+    first.send_signal(signal.SIGINT)
+    assert first.wait(timeout=60) == 130
+    from cbl.learn.lock import hold
+
+    hold(tmp_path / ".p.json.lock", "p.json")  # the lock went with the first process

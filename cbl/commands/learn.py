@@ -72,6 +72,9 @@ def run(args: argparse.Namespace) -> int:
     except OSError as e:
         raise CblUsageError(f"--out {out}: {e.strerror}") from None
     from cbl.learn.experiment import jobs_for, run_jobs, unresumable
+    from cbl.learn.lock import hold
+
+    hold(out / ".cbl-learn.lock", f"--out {out}")
 
     if not args.resume:
         _refuse_to_replace_unfinished(out, {n: args.trials or checked.experiments[n].trials

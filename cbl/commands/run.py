@@ -89,6 +89,9 @@ def run(args: argparse.Namespace) -> int:
     params = run_params(args.plant, checked.robot)
     plan = on_plant(plan, checked.robot, args.plant, sorted(options.items()))
     progress = Path(args.progress or f"{name}.progress.json")
+    from cbl.learn.lock import hold
+
+    hold(progress.with_name(f".{progress.name}.lock"), str(progress))
     first, done = _saved_progress(progress, args.resume, plan, params)  # before any file opens
     observers = []
     recorder = None if done else _recorder(args, checked, plan.program, plant, name, learner, first)
