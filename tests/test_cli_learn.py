@@ -214,5 +214,6 @@ def test_a_second_learn_on_the_same_out_is_refused_while_the_first_runs(tmp_path
     second = subprocess.run(args[:-2] + ["--seed", "5", "--out", str(out)], capture_output=True,
                             text=True, timeout=120)
     first.send_signal(signal.SIGINT)
-    first.wait(timeout=60)
+    assert first.wait(timeout=60) == 130  # Ctrl-C stops the run (with --jobs 1 it stopped a trial)
     assert second.returncode == 2 and "is in use by another cbl process" in second.stderr
+    assert len(list(out.glob("trials/*/trial-*.json"))) < 200

@@ -92,8 +92,11 @@ def run_jobs(jobs: list[TrialJob], n_jobs: int,
              on_done: Callable[[TrialJob, dict[str, Any] | None, str], None]) -> None:
     """Run ``jobs`` on ``n_jobs`` processes (1: in this process), reporting each as it ends."""
     if n_jobs <= 1 or len(jobs) <= 1:
-        for job in jobs:
-            on_done(*_safe(job))
+        for job in jobs:  # (in this process a Ctrl-C stops the run, not only this trial)
+            try:
+                on_done(job, run_job(job), "")
+            except CblError as e:
+                on_done(job, None, e.render())
         return
     ctx = mp.get_context("spawn")  # no inherited MuJoCo or Rerun state in the workers
     with ctx.Pool(min(n_jobs, len(jobs))) as pool:
