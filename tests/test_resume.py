@@ -367,3 +367,27 @@ def test_a_second_run_on_the_same_progress_is_refused_while_the_first_runs(tmp_p
     from cbl.learn.lock import hold
 
     hold(tmp_path / ".p.json.lock", "p.json")  # the lock went with the first process
+
+
+def test_a_resume_goes_on_only_as_the_run_began_greedy_or_from_its_policy(tmp_path):
+    """--greedy and --policy are part of what a run is: a resume that changes either is
+    refused (it mixed learning and greedy episodes in one trial, or ignored the --policy)."""
+    def run(*more: str) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-m", "cbl.cli", *run_args(tmp_path / "p.json", 4), *more],
+                              cwd=tmp_path, capture_output=True, text=True, timeout=300)
+
+    def stop_after_two() -> None:
+        doc = json.loads((tmp_path / "p.json").read_text())
+        doc["done"], doc["records"] = False, doc["records"][:2]  # as a stopped run leaves it
+        (tmp_path / "p.json").write_text(json.dumps(doc))
+
+    assert run("--save-policy", "pol.json").returncode == 0
+    stop_after_two()
+    out = run("--resume", "--greedy")
+    assert out.returncode == 1 and "saved for a run without --policy or --greedy, not with --greedy" in out.stderr
+    (tmp_path / "p.json").unlink()
+    assert run("--policy", "pol.json").returncode == 0
+    stop_after_two()
+    out = run("--resume")
+    assert out.returncode == 1 and "saved for a run with --policy" in out.stderr
+    assert run("--resume", "--policy", "pol.json").returncode == 0

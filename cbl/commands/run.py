@@ -88,6 +88,13 @@ def run(args: argparse.Namespace) -> int:
     plant = make_plant(args.plant, checked.robot, **options)
     params = run_params(args.plant, checked.robot)
     plan = on_plant(plan, checked.robot, args.plant, sorted(options.items()))
+    if args.policy or args.greedy:  # (a resume goes on only from the same start, the same way)
+        from dataclasses import replace
+
+        from cbl.learn.store import source_hash
+
+        plan = replace(plan, greedy=bool(args.greedy),
+                       start=source_hash(Path(args.policy).read_bytes()) if args.policy else "")
     progress = Path(args.progress or f"{name}.progress.json")
     from cbl.learn.lock import hold
 

@@ -64,6 +64,10 @@ class Plan:
     # and the plant's model file): a resumed trial must go on with the same scenes, resources
     # and model; empty: not recorded (before session 15)
     robot: str = ""
+    # how `cbl run` ran it: from which starting policy (its file's hash; empty: a new learner)
+    # and whether greedily (no exploration, no learning): a resume goes on only the same way
+    start: str = ""
+    greedy: bool = False
 
     @property
     def episodes(self) -> int:
@@ -306,8 +310,19 @@ def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, 
             files = " and ".join(_FILES[k] for k in sorted(changed))
             raise CblDataError(f"{checkpoint}: saved for another version of {of} ({files} "
                                "changed since); remove it or drop --resume")
+        if changed <= {"start_policy", "greedy"}:
+            raise CblDataError(f"{checkpoint}: saved for a run {_how(saved)}, not "
+                               f"{_how(wanted)}: a resume goes on as the run began; remove it "
+                               "or drop --resume")
         raise CblDataError(f"{checkpoint}: saved for another plan (experiment, seed or "
                            "episodes differ); remove it or drop --resume")
+
+
+def _how(plan: dict[str, Any]) -> str:
+    """How `cbl run` ran a plan: from which --policy, whether --greedy."""
+    parts = (["--greedy"] if plan.get("greedy") else []) + (
+        [f"--policy {plan['start_policy'][7:19]}..."] if plan.get("start_policy") else [])
+    return "with " + " and ".join(parts) if parts else "without --policy or --greedy"
 
 
 _FILES = {"file_hash": "the program's file", "imports_hash": "a file it imports",
@@ -433,6 +448,10 @@ def plan_json(plan: Plan) -> dict[str, Any]:
         out["imports_hash"] = plan.imports
     if plan.robot:
         out["robot_hash"] = plan.robot
+    if plan.start:
+        out["start_policy"] = plan.start
+    if plan.greedy:
+        out["greedy"] = True
     return out
 
 
