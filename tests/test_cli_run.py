@@ -135,3 +135,6 @@ def test_the_files_a_run_writes_are_checked_before_it_starts(tmp_path):
                   "--episodes", "1", "--no-record", *args, cwd=tmp_path)
         assert out.returncode == 2 and why in out.stderr, out.stderr
         assert sorted(p.name for p in tmp_path.iterdir()) == ["adir"]  # nothing ran
+    out = cbl("run", program, "--experiment", "planar_staged", "--plant", "planar", "--episodes",
+              "11", "--no-record", cwd=tmp_path)
+    assert out.returncode == 2 and "experiment 'planar_staged' has 10 episodes" in out.stderr

@@ -71,6 +71,8 @@ def run(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise CblUsageError(f"--out {out}: {e.strerror}") from None
+    if not os.access(out, os.W_OK):
+        raise CblUsageError(f"--out {out}: not writable")
     from cbl.learn.experiment import jobs_for, run_jobs, unresumable
     from cbl.learn.lock import hold
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import socket
 import sys
 from pathlib import Path
@@ -131,7 +132,8 @@ def run(args: argparse.Namespace) -> int:
     if args.summary:
         collect.save()
         print(f"summary: {args.summary}")
-    if args.save_policy:
+    if args.save_policy:  # (also when a resumed run had nothing left to run)
+        save_policy(args.save_policy, learner.to_policy(plan, len(records)))
         print(f"policy: {args.save_policy}")
     print(f"progress: {progress}")
     if recorder is not None:
@@ -152,6 +154,8 @@ def _check_output(path: str | None, flag: str) -> None:
         raise CblUsageError(f"{flag} {path}: is a folder, not a file")
     if not p.parent.is_dir():
         raise CblUsageError(f"{flag} {path}: folder '{p.parent}' does not exist")
+    if not os.access(p.parent, os.W_OK):
+        raise CblUsageError(f"{flag} {path}: folder '{p.parent}' is not writable")
 
 
 def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[int, bool]:
@@ -191,8 +195,12 @@ def _plan(checked, args):
             from cbl.errors import did_you_mean
 
             raise CblUsageError(f"unknown experiment '{name}'{did_you_mean(name, list(checked.experiments))}")
-        plan = plan_of(checked.experiments[name], seed=args.seed, trial=args.trial,
-                       episodes=args.episodes)
+        exp = checked.experiments[name]
+        total = sum(st.episodes for st in exp.stages)
+        if args.episodes is not None and args.episodes > total:
+            raise CblUsageError(f"--episodes {args.episodes}: experiment '{name}' has {total} "
+                                "episodes (--episodes runs its first N)")
+        plan = plan_of(exp, seed=args.seed, trial=args.trial, episodes=args.episodes)
         if args.scene:
             _check_scenes(checked, args.scene)
             plan = Plan(plan.program, tuple(StageDef(s.episodes, tuple(args.scene), s.only)
