@@ -105,6 +105,19 @@ def test_a_missing_name_is_one_resource_error(dexter, tmp_path):
     assert "left_cpp" in msg and "left_cp" in msg.split("did you mean")[1]
 
 
+def test_a_scene_no_object_can_present_is_refused_when_the_model_is_bound(dexter, tmp_path):
+    """Its radius range must lie in one [mujoco.objects] range: else a run failed at the first
+    episode drawing it (31 episodes in, leaving unfinished progress)."""
+    d = _copy_robot(dexter, tmp_path)
+    toml = d / "robot.toml"
+    text = toml.read_text()
+    i = text.index("[scenes.large_center]")
+    j = text.index("radius = ", i)
+    toml.write_text(text[:j] + "radius = [0.22, 0.25]" + text[text.index("\n", j):])
+    with pytest.raises(CblResourceError, match=r"scenes.large_center.radius.*no object's radius range"):
+        bind(load_robot(d), load_model(d / "dexter.xml"))
+
+
 def test_a_joint_without_a_servo_is_an_error(dexter, tmp_path):
     d = _copy_robot(dexter, tmp_path)
     xml = d / "dexter.xml"

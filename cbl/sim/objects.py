@@ -78,6 +78,12 @@ def bind_objects(b: "Binder") -> dict[str, ObjectBinding]:
             lost_below=t.number(o, "lost_below", f"{key}.lost_below") if "lost_below" in o else None)
     if not out:
         raise t.fail("mujoco.objects", "names no object")
+    for name, scene in b.robot.scenes.items():  # each draw of a scene must be some object
+        lo, hi = scene.radius.low[0], scene.radius.high[0]
+        if not any(ob.radius[0] <= lo and hi <= ob.radius[1] for ob in out.values()):
+            ranges = ", ".join(f"{n} [{ob.radius[0]:g}, {ob.radius[1]:g}]" for n, ob in out.items())
+            raise t.fail(f"scenes.{name}.radius", f"[{lo:g}, {hi:g}] m lies in no object's radius "
+                         f"range of [mujoco.objects] ({ranges})")
     return out
 
 
