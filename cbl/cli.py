@@ -35,6 +35,8 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         if debug:
             raise
+        if argv is None:  # a second Ctrl-C while Python shuts down printed a traceback
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
         print("cbl: interrupted", file=sys.stderr)
         return 130
     except CblUsageError as e:
