@@ -5,16 +5,10 @@ from __future__ import annotations
 import argparse
 import math
 
+from cbl.commands import whole
 
-def positive(text: str) -> int:
-    """A count: a whole number 1 or more."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be 1 or more, not {v}")
-    return v
+
+positive = whole(1)  # a count: a whole number 1 or more
 
 
 def rate(text: str) -> float:

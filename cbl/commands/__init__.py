@@ -23,14 +23,20 @@ def existing_files(paths: list[str]) -> list[Path]:
     return out
 
 
-def seed(text: str) -> int:
-    """An argparse type: a seed (or trial number), a whole number 0 or more (numpy's seeds)."""
+def whole(least: int):
+    """An argparse type: a whole number ``least`` or more (its errors are argparse's one line)."""
     import argparse
 
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be 0 or more, not {value}")
-    return value
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+        if value < least:
+            raise argparse.ArgumentTypeError(f"must be {least} or more, not {value}")
+        return value
+
+    return parse
+
+
+seed = whole(0)  # a seed (or trial number): numpy's seeds are 0 or more

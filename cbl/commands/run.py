@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import socket
 import sys
 from pathlib import Path
@@ -12,6 +11,7 @@ from typing import Any
 
 from cbl.commands import seed
 from cbl.errors import CblUsageError
+from cbl.outputs import output_problem
 from cbl.runtime.observer import Observer
 
 DEFAULT_VIEWER = ("127.0.0.1", 9876)
@@ -149,13 +149,9 @@ def _check_output(path: str | None, flag: str) -> None:
     """A file the run writes, checked before it starts: not a folder, in a folder that exists."""
     if path is None:
         return
-    p = Path(path)
-    if p.is_dir():
-        raise CblUsageError(f"{flag} {path}: is a folder, not a file")
-    if not p.parent.is_dir():
-        raise CblUsageError(f"{flag} {path}: folder '{p.parent}' does not exist")
-    if not os.access(p.parent, os.W_OK):
-        raise CblUsageError(f"{flag} {path}: folder '{p.parent}' is not writable")
+    problem = output_problem(Path(path))
+    if problem:
+        raise CblUsageError(f"{flag} {path}: {problem}")
 
 
 def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[int, bool]:

@@ -17,6 +17,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from cbl.errors import CblUsageError
+from cbl.outputs import output_problem
 from cbl.record import viewer
 
 URL_SCHEMES = ("rerun://", "rerun+http://", "rerun+https://")
@@ -66,12 +67,9 @@ def open_stream(
 def _checked_file(p: Path) -> Path:
     if p.suffix.lower() != ".rrd":
         raise CblUsageError(f"cannot record to '{p}': not a .rrd file ({_HELP})")
-    if p.is_dir():
-        raise CblUsageError(f"cannot record to '{p}': it is a folder")
-    if not p.parent.is_dir():
-        raise CblUsageError(f"cannot record to '{p}': folder '{p.parent}' does not exist")
-    if not os.access(p.parent, os.W_OK):
-        raise CblUsageError(f"cannot record to '{p}': folder '{p.parent}' is not writable")
+    problem = output_problem(p)
+    if problem:
+        raise CblUsageError(f"cannot record to '{p}': {problem}")
     return p
 
 
