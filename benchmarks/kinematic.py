@@ -7,7 +7,11 @@ Prints, for each plant:
 - scripted reach-touch episodes per second (cbl.kinematic.scripted, plain numpy loops);
 - interpreter episodes per second of programs/reach_touch_by_hand.cbl on small_front (the
   real controllers and predicates), and its us per tick;
-then the MuJoCo / kinematic ratios. Wall-clock figures: nothing here is asserted.
+then the MuJoCo / kinematic ratios. Wall-clock figures: nothing here is asserted. The scripted
+episodes end when the touch holds, which the scripted controller reaches on the kinematic plant
+and not in MuJoCo (where each runs its full 4 s): their ratio compares episodes of different
+lengths, so read the tick ratios for speed. ``--episodes`` is the kinematic plant's count; the
+MuJoCo plant runs 5.
 
     python benchmarks/kinematic.py [--ticks N] [--episodes N]
 """
@@ -110,8 +114,8 @@ def main() -> None:
     if "mujoco" in results:
         k, m = results["kinematic"], results["mujoco"]
         print(f"ratios (mujoco / kinematic): plant tick {m[0] / k[0]:.1f}x, scripted episodes "
-              f"{k[1] / m[1]:.1f}x, interpreter episodes {k[2] / m[2]:.1f}x, interpreter tick "
-              f"{m[3] / k[3]:.1f}x")
+              f"{k[1] / m[1]:.1f}x (episodes of different lengths: see the docstring), "
+              f"interpreter episodes {k[2] / m[2]:.1f}x, interpreter tick {m[3] / k[3]:.1f}x")
 
 
 if __name__ == "__main__":
