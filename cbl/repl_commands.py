@@ -210,12 +210,7 @@ def _summary(c) -> str:
 
 def _check_target(target: str) -> None:
     """A file target's problems now, not at the next run (URLs and spawn are tried then)."""
-    from cbl.record.target import kind_of
+    from cbl.record.target import checked_file, kind_of
 
-    if kind_of(target) != "file":
-        return
-    p = Path(target)
-    if p.suffix.lower() != ".rrd":
-        raise CblUsageError(f"cannot record to '{target}': not a .rrd file")
-    if not p.parent.is_dir():
-        raise CblUsageError(f"cannot record to '{target}': folder '{p.parent}' does not exist")
+    if kind_of(target) == "file":
+        checked_file(Path(target))

@@ -73,20 +73,24 @@ def run(args: argparse.Namespace) -> int:
         raise CblUsageError(f"--out {out}: {e.strerror}") from None
     if not os.access(out, os.W_OK):
         raise CblUsageError(f"--out {out}: not writable")
-    from cbl.learn.experiment import jobs_for, run_jobs, unresumable
+    from cbl.learn.experiment import jobs_for, run_jobs, unfinished, unresumable
     from cbl.learn.lock import hold
 
     hold(out / ".cbl-learn.lock", f"--out {out}")
-
-    if not args.resume:
-        _refuse_to_replace_unfinished(out, {n: args.trials or checked.experiments[n].trials
-                                            for n in names})
     all_jobs = {name: jobs_for(args.file, name, range(args.trials or checked.experiments[name].trials),
                                seed=args.seed, plant=args.plant, out=out, resume=args.resume,
                                episodes=args.episodes, explore_after=args.explore_off_after,
                                plant_options=plant_options)
                 for name in names}
-    refused = unresumable([j for js in all_jobs.values() for j in js], checked)
+    every = [j for js in all_jobs.values() for j in js]
+    if not args.resume:  # a stopped run's trials are what --resume continues: not replaced
+        stopped = unfinished(every)
+        if stopped:
+            shown = ", ".join(stopped[:3]) + (f" and {len(stopped) - 3} more" if len(stopped) > 3 else "")
+            raise CblUsageError(f"--out {out} holds {len(stopped)} unfinished trial(s) ({shown}): "
+                                "--resume continues them; to start over, remove them or use "
+                                "another --out")
+    refused = unresumable(every, checked)
     if refused:
         for f in refused:
             print(f"cbl learn: {f}", file=sys.stderr)
@@ -153,26 +157,3 @@ class _progress:
 
     def __exit__(self, *exc: object) -> None:
         self.p.__exit__(*exc)
-
-
-def _refuse_to_replace_unfinished(out: Path, trials: dict[str, int]) -> None:
-    """Without --resume a run starts its trials over, replacing their files: not those of a
-    run that was stopped, which --resume would continue (a finished trial is replaced)."""
-    from cbl.errors import CblDataError
-    from cbl.learn.experiment import trial_path
-    from cbl.learn.trial import load_trial
-
-    unfinished = []
-    for name, n in trials.items():
-        for t in range(n):
-            path = trial_path(out, name, t)
-            if path.is_file():
-                try:
-                    if not load_trial(path)["done"]:
-                        unfinished.append(f"{name}/{path.name}")
-                except CblDataError:
-                    pass  # not a trial that could go on: it is replaced
-    if unfinished:
-        shown = ", ".join(unfinished[:3]) + (f" and {len(unfinished) - 3} more" if len(unfinished) > 3 else "")
-        raise CblUsageError(f"--out {out} holds {len(unfinished)} unfinished trial(s) ({shown}): "
-                            "--resume continues them; to start over, remove them or use another --out")

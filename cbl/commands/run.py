@@ -132,8 +132,9 @@ def run(args: argparse.Namespace) -> int:
     if args.summary:
         collect.save()
         print(f"summary: {args.summary}")
-    if args.save_policy:  # (also when a resumed run had nothing left to run)
-        save_policy(args.save_policy, learner.to_policy(plan, len(records)))
+    if args.save_policy:
+        if done:  # a resumed run with nothing left to run (else each episode saved it)
+            save_policy(args.save_policy, learner.to_policy(plan, len(records)))
         print(f"policy: {args.save_policy}")
     print(f"progress: {progress}")
     if recorder is not None:

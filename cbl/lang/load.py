@@ -158,10 +158,8 @@ def read_source(path: Path, display: str) -> str:
                                         "UTF-8)", Span(display, line, col), shown)]) from None
 
 
-def _why(e: Exception) -> str:
-    if isinstance(e, UnicodeDecodeError):
-        return "not UTF-8 text"
-    return getattr(e, "strerror", None) or str(e)
+def _why(e: OSError) -> str:
+    return e.strerror or str(e)
 
 
 __all__ = ["load_program", "check_text", "Span"]

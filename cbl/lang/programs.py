@@ -5,6 +5,7 @@ from __future__ import annotations
 from cbl.lang import ast
 from cbl.lang.actions import resolve_action
 from cbl.lang.checked import ActionDef, ProgramDef, RewardDef, RuleDef
+from cbl.lang.experiments import MAX_COUNT
 from cbl.lang.models import check_learn, check_procedural
 from cbl.lang.patterns import check_pattern, state_items
 from cbl.lang.policy import ActionIndex, CallKey, call_key, written_key
@@ -94,7 +95,7 @@ def _rule(r: ast.Rule, items, index: ActionIndex, program: str, scope: Scope,
 def _limit(limit: ast.Number | None, problems: Problems) -> int | None:
     if limit is None:
         return None
-    if limit.value < 1 or not float(limit.value).is_integer() or limit.value > 2**53:
+    if limit.value < 1 or not float(limit.value).is_integer() or limit.value > MAX_COUNT:
         problems.add("limit is a positive whole number of action executions (at most 2^53)",
                      limit.span)
         return None

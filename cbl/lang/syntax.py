@@ -74,21 +74,15 @@ def _position(e: UnexpectedInput, text: str) -> int:
 
 
 def _end_of_code(text: str) -> int:
-    """Just after the last character that is not white space or a comment: where the file
-    ended too soon, on a line the error can show with a caret under it."""
-    lines = text.split("\n")
-    start = len(text)
-    for line in reversed(lines):
-        start -= len(line)
-        code = line.split("#", 1)[0].rstrip() if not _has_string(line) else line.rstrip()
-        if code.strip():
-            return start + len(code)
-        start -= 1  # the newline before this line
-    return 0
-
-
-def _has_string(line: str) -> bool:
-    return '"' in line
+    """Just after the last token (comments and white space are none): where the file ended too
+    soon, on a line the error can show with a caret under it."""
+    end = 0
+    try:
+        for tok in parser().lex(text):
+            end = tok.end_pos
+    except LarkError:  # (the parser read to the end: so does the lexer)
+        return len(text)
+    return end
 
 
 def _blank_declaration(text: str, pos: int) -> str:

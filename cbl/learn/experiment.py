@@ -79,6 +79,23 @@ def unresumable(jobs: Iterable[TrialJob], checked: Any) -> list[str]:
     return out
 
 
+def unfinished(jobs: Iterable[TrialJob]) -> list[str]:
+    """``CONDITION/trial-NNN.json`` of each of ``jobs``' saved trials that did not finish (a
+    file that is not a trial could not go on, and is not one of them)."""
+    from cbl.learn.trial import load_trial
+
+    out = []
+    for job in jobs:
+        path = Path(job.checkpoint)
+        if path.is_file():
+            try:
+                if not load_trial(path)["done"]:
+                    out.append(f"{path.parent.name}/{path.name}")
+            except CblError:
+                pass
+    return out
+
+
 def _safe(job: TrialJob) -> tuple[TrialJob, dict[str, Any] | None, str]:
     try:
         return job, run_job(job), ""

@@ -51,7 +51,7 @@ def open_stream(
     rec = rr.RecordingStream(app_id, recording_id=recording_id)
     try:
         if kind == "file":
-            rec.save(_checked_file(Path(os.fspath(target))), default_blueprint=blueprint)
+            rec.save(checked_file(Path(os.fspath(target))), default_blueprint=blueprint)
         elif kind == "grpc":
             url = os.fspath(target)
             _check_listening(url)
@@ -64,7 +64,8 @@ def open_stream(
     return rec
 
 
-def _checked_file(p: Path) -> Path:
+def checked_file(p: Path) -> Path:
+    """``p`` if a recording can be written there; else the usage error that says why."""
     if p.suffix.lower() != ".rrd":
         raise CblUsageError(f"cannot record to '{p}': not a .rrd file ({_HELP})")
     problem = output_problem(p)
