@@ -53,8 +53,9 @@ def _action_key(name: str, keys: list[str]) -> str:
     if name in keys:
         return name
     spaced = {re.sub(r"\s+", "", k): k for k in keys}  # reach(x,arm) is reach(x, arm)
-    if re.sub(r"\s+", "", name) in spaced:
-        return spaced[re.sub(r"\s+", "", name)]
+    tight = re.sub(r"\s+", "", name)
+    if tight in spaced:
+        return spaced[tight]
     parts = [p.strip() for p in name.split("<|")]
     if len(parts) > 1:  # each part as a single name ('touch <| reach' works too)
         got = [_action_key(p, keys) for p in parts]

@@ -86,6 +86,8 @@ def _check_predicate(options: Mapping[str, Any]) -> None:
     for k, v in options.items():
         if k not in known:
             raise ValueError(f"predicate: unknown option '{k}' (known: {', '.join(known)})")
+        if v is None and k == "epsilon_abs":  # (its default: the relative test)
+            continue
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise ValueError(f"predicate.{k} must be a finite number, not {v!r}")
     try:
