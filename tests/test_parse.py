@@ -130,6 +130,15 @@ def test_error_names_expected_in_words():
     assert "expected a pattern or '}'" in e.message
 
 
+def test_expected_names_only_what_can_come_next():
+    # the LALR state after a rule's pattern is merged with the one after a goal's pattern, whose
+    # lookahead names every clause and '}': none of them can follow a rule's pattern
+    (e,) = syntax_errors("program p {\n  policy { (X) reach }\n}")
+    assert e.message == "unexpected name 'reach'; expected '=>'"
+    (e,) = syntax_errors("program p { goal (X) reach }")
+    assert "expected a clause" in e.message and "'}'" in e.message
+
+
 def test_spaced_call_is_explained():
     (e,) = syntax_errors("program p { actions { reach (x, arm) } }")
     assert "'reach' is followed by a space" in e.message and "reach(...)" in e.message

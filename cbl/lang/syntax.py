@@ -124,7 +124,7 @@ def _convert(e: UnexpectedInput, text: str, path: str, pos: int) -> CblSyntaxErr
     message = f"unexpected {_token_words(tok)}; expected {_expected_words(e)}"
     if str(tok) == "as" and tok.type != "NAME":
         message += " ('as' names a primitive controller, as in reach(x_sat, arm_left) as reach_l)"
-    elif tok.type != "$END" and str(tok) in KEYWORDS and "NAME" in e.expected:
+    elif tok.type != "$END" and str(tok) in KEYWORDS and "NAME" in _expected(e):
         message += f" ('{tok}' is a keyword and cannot be a name)"
     return CblSyntaxError(message, span, text)
 
@@ -202,7 +202,7 @@ def _token_words(tok: Token) -> str:
 
 def _expected_words(e: UnexpectedToken) -> str:
     """The expected terminals as a short phrase: 'an action, a pattern or '}''."""
-    expected = set(e.expected or ())
+    expected = _expected(e)
     lead: list[str] = []
     if {"NAME", "CALLNAME"} <= expected:
         lead.append("an action")
@@ -228,6 +228,21 @@ def _expected_words(e: UnexpectedToken) -> str:
     if not words:
         return "something else"
     return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " or " + words[-1]
+
+
+def _expected(e: UnexpectedToken) -> set[str]:
+    """The terminals that can come next. ``e.expected`` is the LALR state's lookahead set, which
+    merged states widen: after ``policy { (X)`` it names the clauses and '}' that may follow a
+    goal's pattern. The interactive parser tries each one and keeps those it can shift."""
+    ip = getattr(e, "interactive_parser", None)
+    if ip is not None:
+        try:
+            accepted = set(ip.accepts())
+        except (LarkError, KeyError, AttributeError):
+            accepted = set()
+        if accepted:
+            return accepted
+    return set(e.expected or ())
 
 
 def _rank(words: str) -> tuple[int, str]:
