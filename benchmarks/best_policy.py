@@ -74,6 +74,15 @@ def _evaluate(job: tuple[str, str, int, str, str, int]) -> tuple[str, int, str, 
     return cond, trial, scene, out
 
 
+def _reported_trials(run: Path, cond: str) -> int | None:
+    """How many trials of ``cond`` the folder's summary.json reports (None: no summary says)."""
+    try:
+        n = json.loads((run / "summary.json").read_text(encoding="utf-8"))[cond]["trials"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return n if isinstance(n, int) and not isinstance(n, bool) and n > 0 else None
+
+
 def _trials(ap: argparse.ArgumentParser, run: Path, conditions: list[str]) -> dict[str, list[dict[str, Any]]]:
     from cbl.errors import CblError
     from cbl.learn.trial import load_trial
@@ -81,6 +90,9 @@ def _trials(ap: argparse.ArgumentParser, run: Path, conditions: list[str]) -> di
     docs: dict[str, list[dict[str, Any]]] = {}
     for cond in conditions:
         files = sorted((run / "trials" / cond).glob("trial-*.json"))
+        ran = _reported_trials(run, cond)
+        if ran is not None:  # an earlier run's trials beyond this report's are not candidates
+            files = [f for f in files if f.name in {f"trial-{t:03d}.json" for t in range(ran)}]
         if not files:
             ap.error(f"{run}: no trials/{cond}/trial-*.json (a `cbl learn --out` folder)")
         try:

@@ -217,3 +217,16 @@ def test_a_second_learn_on_the_same_out_is_refused_while_the_first_runs(tmp_path
     assert first.wait(timeout=60) == 130  # Ctrl-C stops the run (with --jobs 1 it stopped a trial)
     assert second.returncode == 2 and "is in use by another cbl process" in second.stderr
     assert len(list(out.glob("trials/*/trial-*.json"))) < 200
+
+
+def test_a_rerun_says_which_earlier_outputs_its_report_is_not_of(tmp_path):
+    """A finished run's trials are replaced; the ones this run does not have stay, and are named."""
+    out = tmp_path / "o"
+    first = _learn("--out", out)
+    assert first.returncode == 0 and "earlier run" not in first.stderr
+    again = _learn("--out", out, "--trials", "1")
+    assert again.returncode == 0
+    assert ("also holds 1 output(s) of an earlier run (trials/planar_staged/trial-001.json)"
+            in again.stderr)
+    assert (out / "trials" / "planar_staged" / "trial-001.json").is_file()  # kept
+    assert json.loads((out / "summary.json").read_text())["planar_staged"]["trials"] == 1

@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         raise CblUsageError(f"--out {out}: {e.strerror}") from None
     if not os.access(out, os.W_OK):
         raise CblUsageError(f"--out {out}: not writable")
-    from cbl.learn.experiment import jobs_for, run_jobs, unfinished, unresumable
+    from cbl.learn.experiment import earlier_outputs, jobs_for, run_jobs, unfinished, unresumable
     from cbl.learn.lock import hold
 
     hold(out / ".cbl-learn.lock", f"--out {out}")
@@ -128,6 +128,12 @@ def run(args: argparse.Namespace) -> int:
     written = write_report(checked, docs, out, reference=reference)
     for p in written:
         print(f"wrote {p}")
+    earlier = earlier_outputs(out, every, names)
+    if earlier:  # (kept: they may be a user's; but the figures and summary are not of them)
+        shown = ", ".join(earlier[:3]) + (f" and {len(earlier) - 3} more" if len(earlier) > 3 else "")
+        print(f"cbl learn: note: {out} also holds {len(earlier)} output(s) of an earlier run "
+              f"({shown}); this report is not of them (remove them, or use another --out)",
+              file=sys.stderr)
     return 1 if failures else 0
 
 

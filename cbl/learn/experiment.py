@@ -96,6 +96,20 @@ def unfinished(jobs: Iterable[TrialJob]) -> list[str]:
     return out
 
 
+def earlier_outputs(out: Path, jobs: Iterable[TrialJob], conditions: Iterable[str]) -> list[str]:
+    """What ``out`` holds of earlier runs that this run's report is not of: trial files that are
+    none of ``jobs``' (a run of more trials, another condition), and the report folders of
+    conditions other than ``conditions``, as paths relative to ``out``."""
+    ours = {Path(j.checkpoint).resolve() for j in jobs}
+    names = set(conditions)
+    found = [f"{f.relative_to(out)}" for f in sorted(out.glob("trials/*/trial-*.json"))
+             if f.resolve() not in ours]
+    found += [f"{d.name}/" for d in sorted(out.iterdir())
+              if d.is_dir() and d.name not in names and d.name != "trials"
+              and (d / "policy.json").is_file()]
+    return found
+
+
 def _safe(job: TrialJob) -> tuple[TrialJob, dict[str, Any] | None, str]:
     try:
         return job, run_job(job), ""
