@@ -34,3 +34,18 @@ def test_without_dt_the_tick_stays_and_time_never_runs_back():
     c.end_episode(7, 0.7)
     c.start_episode(1)
     assert c.global_tick() == 8 and c.global_time() == pytest.approx(0.7)
+
+
+def test_a_row_buffered_across_episodes_is_given_its_own_episode():
+    import numpy as np
+
+    c = Clock(dt=0.01)
+    assert list(c.episodes_at(np.array([0, 5]))) == [0, 0]  # no episode yet (the REPL)
+    c.start_episode(7)  # a resumed run begins past 0
+    c.at(10, 0.1)
+    c.end_episode(10, 0.1)
+    c.start_episode(8)  # its first tick is 11
+    c.at(3, 0.03)
+    assert list(c.episodes_at(np.array([0, 10, 11, 14]))) == [7, 7, 8, 8]
+    names = [col.timeline_name() for col in c.index(np.array([0, 11]), np.array([0.0, 0.11]))]
+    assert names == ["episode", "tick", "sim_time"]

@@ -107,3 +107,29 @@ def test_learning_run_logs_curve_and_q_values(tmp_path: Path, checked):
     ticks, _ = rec[_reach_key(rec)].scalars()
     steps = np.diff(ticks)
     assert np.all(steps > 0) and np.median(steps) == 5
+
+
+def test_per_tick_rows_carry_the_episode_they_were_recorded_in(tmp_path: Path, checked):
+    """Rows are buffered across episodes and sent together: each still says its episode, so a
+    viewer scrubbing the episode timeline shows the signals and the scene of that episode."""
+    plant = PointsPlanar(checked.robot)
+    path = tmp_path / "eps.rrd"
+    with Recorder(path, checked=checked, program="reach_touch", plant=plant,
+                  flush_rows=10 ** 9, flush_seconds=10 ** 9) as r:  # one flush, at the close
+        interp = Interpreter(checked, plant, observers=[r])
+        results = [interp.run_episode("reach_touch", episode=e, scene="front", seed=e)
+                   for e in (3, 4, 5)]
+    rec = read_recording(path)
+    for entity, component in ((_reach_key(rec), "Scalars:scalars"),
+                              (P.path(P.WORLD, "points", "hand"), "Points3D:positions")):
+        ticks, _ = rec[entity].rows(component, P.TICK)
+        episodes, _ = rec[entity].rows(component, P.EPISODE)
+        assert sorted(set(episodes.tolist())) == [3, 4, 5], entity
+        assert len(episodes) == len(ticks) > 3
+    # sorted by tick, the episodes run 3, 4, 5 in blocks: each episode's ticks after the last's
+    ticks, _ = rec[_reach_key(rec)].scalars()
+    by_tick = rec[_reach_key(rec)].chunks
+    pairs = sorted((int(t), int(e)) for ch in by_tick if P.TICK in ch.times and P.EPISODE in ch.times
+                   for t, e in zip(ch.times[P.TICK], ch.times[P.EPISODE]))
+    assert [e for _, e in pairs] == sorted(e for _, e in pairs)
+    assert all(r.result.ticks > 0 for r in results)

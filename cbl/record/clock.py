@@ -6,6 +6,7 @@ episode starting one tick after the last one ended, so episodes lie side by side
 
 from __future__ import annotations
 
+import numpy as np
 import rerun as rr
 
 from cbl.record import paths as P
@@ -22,6 +23,9 @@ class Clock:
         self._end_tick = 0
         self._end_time = 0.0
         self._started = False
+        self._starts: list[int] = []  # each episode's first global tick, and its number
+        self._numbers: list[int] = []
+        self._table: tuple[np.ndarray, np.ndarray] | None = None
 
     def start_episode(self, episode: int) -> None:
         self.episode = episode
@@ -30,6 +34,9 @@ class Clock:
             self.time_offset = self._end_time + (self.dt or 0.0)
         self._started = True
         self.tick, self.time = 0, 0.0
+        self._starts.append(self.tick_offset)
+        self._numbers.append(episode)
+        self._table = None
 
     def end_episode(self, ticks: int, time: float) -> None:
         self.at(ticks, time)
@@ -56,6 +63,22 @@ class Clock:
 
     def global_time(self, time: float | None = None) -> float:
         return self.time_offset + (self.time if time is None else time)
+
+    def episodes_at(self, ticks: np.ndarray) -> np.ndarray:
+        """The episode each global tick of ``ticks`` lies in (rows buffered across episodes)."""
+        if not self._starts:
+            return np.full(len(ticks), self.episode, dtype=np.int64)
+        if self._table is None:
+            self._table = (np.asarray(self._starts, dtype=np.int64),
+                           np.asarray(self._numbers, dtype=np.int64))
+        starts, numbers = self._table
+        return numbers[np.maximum(np.searchsorted(starts, ticks, side="right") - 1, 0)]
+
+    def index(self, ticks: np.ndarray, times: np.ndarray) -> list[rr.TimeColumn]:
+        """The time columns of buffered per-tick rows: all three timelines, so that a viewer
+        scrubbing by episode shows the signals and the scene too."""
+        ticks = np.asarray(ticks).astype(np.int64)
+        return [rr.TimeColumn(P.EPISODE, sequence=self.episodes_at(ticks)), *P.index(ticks, times)]
 
     def stamp(self, rec: rr.RecordingStream) -> None:
         """Set all three timelines to now, for the next ``rec.log``."""

@@ -65,11 +65,11 @@ class MujocoScene:
         if len(self.fingertips):
             self.fingertips.sample()
 
-    def flush(self, rec: rr.RecordingStream) -> None:
+    def flush(self, rec: rr.RecordingStream, indexer: P.Indexer = P.index) -> None:
         if not self.poses.n:
             return
         a = self.poses.take()
-        index = P.index(a[:, 0], a[:, 1])
+        index = indexer(a[:, 0], a[:, 1])
         nb = self.nbody
         pos = a[:, 2: 2 + 3 * nb].reshape(-1, nb, 3)
         quat = xyzw(a[:, 2 + 3 * nb:].reshape(-1, nb, 4))

@@ -4,7 +4,7 @@ agree. Names from programs (controller keys, states, bodies) are escaped, so a k
 
 from __future__ import annotations
 
-from typing import Iterable
+from typing import Callable, Iterable
 
 import numpy as np
 import rerun as rr
@@ -48,9 +48,14 @@ def controller_key(potential: str, sensor: str, effector: str) -> str:
 
 
 def index(ticks: np.ndarray, times: np.ndarray) -> list[rr.TimeColumn]:
-    """The time columns of buffered rows: global ticks and sim_time seconds."""
+    """The time columns of buffered rows: global ticks and sim_time seconds (a recording's
+    ``Clock.index`` adds the episode)."""
     return [rr.TimeColumn(TICK, sequence=np.asarray(ticks).astype(np.int64)),
             rr.TimeColumn(SIM_TIME, duration=np.asarray(times, dtype=float))]
+
+
+# the time columns of buffered rows from their ticks and times (index above, Clock.index)
+Indexer = Callable[[np.ndarray, np.ndarray], "list[rr.TimeColumn]"]
 
 
 def includes(paths: Iterable[str]) -> list[str]:

@@ -42,11 +42,11 @@ class ScenePoints:
                 block.add(_EMPTY)
             block.add(np.asarray(points[name], dtype=float) if name in points else _EMPTY)
 
-    def flush(self, rec: rr.RecordingStream) -> None:
+    def flush(self, rec: rr.RecordingStream, indexer: P.Indexer = P.index) -> None:
         if not self.index.n:
             return
         a = self.index.take()
-        index = P.index(a[:, 0], a[:, 1])
+        index = indexer(a[:, 0], a[:, 1])
         for name, block in self.blocks.items():
             rows, lengths = block.take()
             rec.send_columns(P.path(P.WORLD, "points", name), indexes=index,

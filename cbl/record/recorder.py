@@ -187,8 +187,8 @@ class Recorder(Observer):
 
     def flush(self) -> None:
         """Send the buffered per-tick rows and events now."""
-        self.signals.flush(self.rec)
-        self.scene.flush(self.rec)
+        self.signals.flush(self.rec, self.clock.index)
+        self.scene.flush(self.rec, self.clock.index)
         self.events.flush(self.rec)
         self._flushed = time.monotonic()
 

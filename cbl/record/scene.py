@@ -67,11 +67,11 @@ class PlantScene:
         for name, image in self.cameras().items():  # type: ignore[misc]
             rec.log(P.path(P.CAMERAS, str(name)), rr.Image(np.asarray(image)))
 
-    def flush(self, rec: rr.RecordingStream) -> None:
+    def flush(self, rec: rr.RecordingStream, index: P.Indexer = P.index) -> None:
         if self.mujoco is not None:
-            self.mujoco.flush(rec)
+            self.mujoco.flush(rec, index)
         if self.points is not None:
-            self.points.flush(rec)
+            self.points.flush(rec, index)
 
 
 def _checked(source: Any) -> Any:

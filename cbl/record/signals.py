@@ -49,13 +49,13 @@ class ControllerSignals:
                 self._symbol[s.key] = s.symbol
                 self._changes[s.key].append((tick, time, s.symbol))
 
-    def flush(self, rec: rr.RecordingStream) -> None:
+    def flush(self, rec: rr.RecordingStream, index: P.Indexer = P.index) -> None:
         for key, rows in self._rows.items():
             if rows.n:
-                self._send(rec, key, rows.take())
+                self._send(rec, key, rows.take(), index)
             changes = self._changes[key]
             if changes:
-                self._send_symbols(rec, key, changes)
+                self._send_symbols(rec, key, changes, index)
                 changes.clear()
 
     def _new_key(self, key: str, rec: rr.RecordingStream) -> Rows:
@@ -66,18 +66,18 @@ class ControllerSignals:
         return rows
 
     @staticmethod
-    def _send(rec: rr.RecordingStream, key: str, a: np.ndarray) -> None:
-        index = P.index(a[:, 0], a[:, 1])
+    def _send(rec: rr.RecordingStream, key: str, a: np.ndarray, index: P.Indexer) -> None:
+        columns = index(a[:, 0], a[:, 1])
         for col, series in ((2, "phi"), (3, "dphi"), (4, "predicate")):
-            rec.send_columns(P.controller(key, series), indexes=index,
+            rec.send_columns(P.controller(key, series), indexes=columns,
                              columns=rr.Scalars.columns(scalars=a[:, col]))
 
     @staticmethod
     def _send_symbols(rec: rr.RecordingStream, key: str,
-                      changes: list[tuple[int, float, str]]) -> None:
+                      changes: list[tuple[int, float, str]], index: P.Indexer) -> None:
         ticks, times, symbols = zip(*changes)
         rec.send_columns(
             P.controller(key, "symbol"),
-            indexes=P.index(np.array(ticks), np.array(times)),
+            indexes=index(np.array(ticks), np.array(times)),
             columns=rr.TextLog.columns(text=[f"{key}: {s}" for s in symbols]),
         )
