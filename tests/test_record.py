@@ -120,8 +120,10 @@ def test_learning_curve_on_the_episode_timeline(recorded):
     ep, curve = recorded["/learning/reward_per_transition"].scalars("episode")
     assert list(ep) == [0, 1, 2]
     assert list(curve) == [1.0, 0.0, 1.0]
-    _, q = recorded[P.path(P.LEARNING, "q", "(X)", ACTION)].scalars("episode")
-    assert list(q) == [0.5, 0.5, 0.5]
+    q = recorded[P.path(P.LEARNING, "q", "(X)")]  # one entity per state, a series per action
+    _, rows = q.rows("Scalars:scalars", "episode")
+    assert rows == [[0.5], [0.5], [0.5]]
+    assert q.values("SeriesLines:names") == [[ACTION]]
     docs = recorded["/procedural/tree"].rows("TextDocument:text", "episode")[1]
     assert len(docs) == 1 and "arm_both" in docs[0][0]  # logged once: the text did not change
 

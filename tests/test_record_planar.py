@@ -100,9 +100,12 @@ def test_learning_run_logs_curve_and_q_values(tmp_path: Path, checked):
     assert curve == pytest.approx(expect)
     q = rec.under(f"{P.LEARNING}/q")
     assert q, "Q-values of visited states"
-    start = P.path(P.LEARNING, "q", "(XXX)", "touch(f, hand) <| reach(x, arm)")
-    _, values = rec[start].scalars("episode")
-    assert values[-1] == pytest.approx(table.value(("X", "X", "X"), 1))
+    start = rec[P.path(P.LEARNING, "q", "(XXX)")]
+    assert start.values("SeriesLines:names") == [[a.text for a in program.actions]]
+    _, rows = start.rows("Scalars:scalars", "episode")
+    assert len(rows) == episodes and len(rows[-1]) == len(program.actions)
+    assert rows[-1] == pytest.approx([table.value(("X", "X", "X"), i)
+                                      for i in range(len(program.actions))])
     # every 5th tick is recorded, on one clock that runs on across episodes
     ticks, _ = rec[_reach_key(rec)].scalars()
     steps = np.diff(ticks)

@@ -8,7 +8,7 @@ cost a handful of sends. Each event carries all three timelines, stamped when it
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 import rerun as rr
@@ -33,6 +33,8 @@ class Events:
     def __init__(self) -> None:
         self._text: dict[str, list[tuple[Stamp, str, str]]] = {}
         self._scalar: dict[str, list[tuple[Stamp, float]]] = {}
+        self._series: dict[str, list[tuple[Stamp, tuple[float, ...]]]] = {}
+        self._series_names: dict[str, tuple[str, ...]] = {}  # styled at the first flush
         self._graph: dict[str, list[tuple[Stamp, GraphSnapshot]]] = {}
         self._restyle: dict[str, list[tuple[Stamp, GraphSnapshot]]] = {}
         self._shape: dict[str, tuple] = {}  # per graph: the ids, labels and edges last sent
@@ -40,7 +42,8 @@ class Events:
 
     @property
     def pending(self) -> int:
-        return sum(len(v) for d in (self._text, self._scalar, self._graph, self._restyle)
+        return sum(len(v) for d in (self._text, self._scalar, self._series, self._graph,
+                                    self._restyle)
                    for v in d.values())
 
     def text(self, stamp: Stamp, path: str, text: str, level: str = rr.TextLogLevel.INFO) -> None:
@@ -48,6 +51,14 @@ class Events:
 
     def scalar(self, stamp: Stamp, path: str, value: float) -> None:
         self._scalar.setdefault(path, []).append((stamp, float(value)))
+
+    def series(self, stamp: Stamp, path: str, names: Sequence[str], values: Sequence[float]) -> None:
+        """One value of each of several named series that share ``path`` (one plot, one send):
+        the names are the path's for good, fixed at its first value."""
+        if path not in self._series_names:
+            self._series_names[path] = tuple(names)
+            self._series[path] = []
+        self._series[path].append((stamp, tuple(float(v) for v in values)))
 
     def graph(self, stamp: Stamp, path: str, snap: GraphSnapshot) -> None:
         shape = (snap.ids, snap.labels, snap.edges)
@@ -70,6 +81,15 @@ class Events:
                 rec.send_columns(path, indexes=_index(list(stamps)),
                                  columns=rr.Scalars.columns(scalars=np.array(values)))
                 vals.clear()
+        for path, rows in self._series.items():
+            if rows:
+                if path not in self._styled:
+                    rec.log(path, rr.SeriesLines(names=list(self._series_names[path])), static=True)
+                    self._styled.add(path)
+                stamps, values = zip(*rows)
+                rec.send_columns(path, indexes=_index(list(stamps)), columns=rr.Scalars.columns(
+                    scalars=np.array(_flat(values), dtype=float)).partition([len(v) for v in values]))
+                rows.clear()
         for path, snaps in self._graph.items():
             if snaps:
                 self._send_graph(rec, path, snaps)

@@ -1,5 +1,6 @@
 """Learning in the recording: the curve of Fig. 5 (reward per state transition, one point per
-episode), Q-values of the states the top program visited, and the procedural tree as text."""
+episode), Q-values of the states the top program visited (``/learning/q/STATE``: one line per
+action, named by it), and the procedural tree as text."""
 
 from __future__ import annotations
 
@@ -57,10 +58,11 @@ class Learning:
         events.scalar(stamp, EPISODE_REWARD, ep.reward)
         events.scalar(stamp, GOAL, 1.0 if ep.goal else 0.0)
         events.scalar(stamp, TRANSITIONS, float(len(ep.top_transitions)))
-        if self.q_values is not None:
+        if self.q_values is not None:  # one entity per state, a series per action
             for s in states:
-                for action, value in self.q_values(s):
-                    events.scalar(stamp, P.path(Q, state_label(s), action), value)
+                pairs = list(self.q_values(s))
+                events.series(stamp, P.path(Q, state_label(s)), [a for a, _ in pairs],
+                              [v for _, v in pairs])
 
     def tree(self, rec: rr.RecordingStream) -> None:
         """Log the procedural tree when its text changed (the caller has stamped the time)."""
