@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -34,14 +35,18 @@ class Tables:
         return v
 
     def number(self, raw: Mapping[str, Any], name: str, key: str, default: float | None = None,
-               positive: bool = False) -> float:
+               positive: bool = False, *, minimum: float | None = None) -> float:
         v = raw.get(name, default)
         if v is None:
             raise self.fail(key, "missing")
         if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v:  # nan: no number
             raise self.fail(key, "must be a number")
+        if not math.isfinite(v):  # TOML's inf: no length, rate or force of a robot
+            raise self.fail(key, f"must be a finite number, not {v}")
         if positive and v <= 0:
             raise self.fail(key, "must be positive")
+        if minimum is not None and v < minimum:
+            raise self.fail(key, f"must be {minimum:g} or more, not {v:g}")
         return float(v)
 
     def flag(self, raw: Mapping[str, Any], name: str, key: str, default: bool) -> bool:
@@ -63,4 +68,6 @@ class Tables:
         if (not isinstance(v, list) or len(v) != n
                 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
             raise self.fail(key, f"must be a list of {n} numbers")
+        if not all(math.isfinite(x) for x in v):
+            raise self.fail(key, f"must be a list of {n} finite numbers")
         return tuple(float(x) for x in v)

@@ -151,7 +151,8 @@ def test_the_cameras_see_at_their_frame_rate_and_the_object_model_at_the_frames_
 
 
 @pytest.mark.parametrize("bad, why", [("0.0", "must be positive"), ("nan", "must be a number"),
-                                      ('"fast"', "must be a number")])
+                                      ('"fast"', "must be a number"),
+                                      ("inf", "must be a finite number, not inf")])
 def test_a_bad_frame_rate_is_one_clear_error(dexter, tmp_path, bad, why):
     import shutil
 
@@ -163,4 +164,20 @@ def test_a_bad_frame_rate_is_one_clear_error(dexter, tmp_path, bad, why):
     toml = d / "robot.toml"
     toml.write_text(toml.read_text().replace("frame_hz = 30.0", f"frame_hz = {bad}"))
     with pytest.raises(CblError, match=f"mujoco.vision.frame_hz'?: {why}"):
+        cbl.sim.load(load_robot(d))
+
+
+@pytest.mark.parametrize("bad, why", [("-0.5", "must be 0 or more, not -0.5"),
+                                      ("inf", "must be a finite number")])
+def test_a_bad_pixel_noise_is_one_clear_error(dexter, tmp_path, bad, why):
+    import shutil
+
+    from cbl.errors import CblError
+    from cbl.robot import load_robot
+
+    d = tmp_path / "dexter"
+    shutil.copytree(dexter.path, d)
+    toml = d / "robot.toml"
+    toml.write_text(toml.read_text().replace("pixel_noise = 0.0 ", f"pixel_noise = {bad} "))
+    with pytest.raises(CblError, match=f"mujoco.vision.pixel_noise'?: {why}"):
         cbl.sim.load(load_robot(d))

@@ -331,7 +331,7 @@ class Binder:
         return Vision(
             (cams[0], cams[1]),
             t.flag(v, "occlusion", "mujoco.vision.occlusion", True),
-            t.number(v, "pixel_noise", "mujoco.vision.pixel_noise", 0.0),
+            t.number(v, "pixel_noise", "mujoco.vision.pixel_noise", 0.0, minimum=0.0),
             t.number(v, "frame_hz", "mujoco.vision.frame_hz", 30.0, positive=True),
             t.number(v, "sample_s", "mujoco.vision.sample_s", 0.05, positive=True),
             t.number(v, "velocity_window_s", "mujoco.vision.velocity_window_s", 0.25, True),
