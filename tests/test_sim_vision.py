@@ -150,10 +150,15 @@ def test_the_cameras_see_at_their_frame_rate_and_the_object_model_at_the_frames_
     assert np.all((gaps > 0.029) & (gaps < 0.041))  # one per frame, 30 or 40 ms apart
 
 
-@pytest.mark.parametrize("bad, why", [("0.0", "must be positive"), ("nan", "must be a number"),
-                                      ('"fast"', "must be a number"),
-                                      ("inf", "must be a finite number, not inf")])
-def test_a_bad_frame_rate_is_one_clear_error(dexter, tmp_path, bad, why):
+@pytest.mark.parametrize("key, good, bad, why", [
+    ("frame_hz", "30.0", "0.0", "must be positive"),
+    ("frame_hz", "30.0", "nan", "must be a number"),
+    ("frame_hz", "30.0", '"fast"', "must be a number"),
+    ("frame_hz", "30.0", "inf", "must be a finite number, not inf"),
+    ("pixel_noise", "0.0", "-0.5", "must be 0 or more, not -0.5"),
+    ("pixel_noise", "0.0", "inf", "must be a finite number"),
+])
+def test_a_bad_vision_number_is_one_clear_error(dexter, tmp_path, key, good, bad, why):
     import shutil
 
     from cbl.errors import CblError
@@ -162,22 +167,8 @@ def test_a_bad_frame_rate_is_one_clear_error(dexter, tmp_path, bad, why):
     d = tmp_path / "dexter"
     shutil.copytree(dexter.path, d)
     toml = d / "robot.toml"
-    toml.write_text(toml.read_text().replace("frame_hz = 30.0", f"frame_hz = {bad}"))
-    with pytest.raises(CblError, match=f"mujoco.vision.frame_hz'?: {why}"):
-        cbl.sim.load(load_robot(d))
-
-
-@pytest.mark.parametrize("bad, why", [("-0.5", "must be 0 or more, not -0.5"),
-                                      ("inf", "must be a finite number")])
-def test_a_bad_pixel_noise_is_one_clear_error(dexter, tmp_path, bad, why):
-    import shutil
-
-    from cbl.errors import CblError
-    from cbl.robot import load_robot
-
-    d = tmp_path / "dexter"
-    shutil.copytree(dexter.path, d)
-    toml = d / "robot.toml"
-    toml.write_text(toml.read_text().replace("pixel_noise = 0.0 ", f"pixel_noise = {bad} "))
-    with pytest.raises(CblError, match=f"mujoco.vision.pixel_noise'?: {why}"):
+    text = toml.read_text()
+    assert f"{key} = {good} " in text
+    toml.write_text(text.replace(f"{key} = {good} ", f"{key} = {bad} "))
+    with pytest.raises(CblError, match=f"mujoco.vision.{key}'?: {why}"):
         cbl.sim.load(load_robot(d))
