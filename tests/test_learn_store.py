@@ -207,7 +207,7 @@ def test_a_trial_file_of_policy_format_1_is_refused_naming_the_file(tmp_path):
     actions = policy["procedural"]["actions"]
     actions["touch(f, hand) <| reach(x, arm)"] = actions[REACH.text]
     f = tmp_path / "trial-000.json"
-    f.write_text(json.dumps({"format": TRIAL_FORMAT, "version": TRIAL_VERSION, "plan": {},
+    f.write_text(json.dumps({"format": TRIAL_FORMAT, "version": TRIAL_VERSION, "plan": {"stages": []},
                              "done": False, "records": [], "policy": policy}))
     with pytest.raises(CblDataError) as e:
         load_trial(f)

@@ -391,3 +391,50 @@ def test_a_resume_goes_on_only_as_the_run_began_greedy_or_from_its_policy(tmp_pa
     out = run("--resume")
     assert out.returncode == 1 and "saved for a run with --policy" in out.stderr
     assert run("--resume", "--policy", "pol.json").returncode == 0
+
+
+def _stopped_progress(tmp_path: Path) -> tuple[Path, dict]:
+    """A finished 3-episode run's progress, made to look stopped after 2 (as a kill leaves it)."""
+    progress = tmp_path / "p.json"
+    assert cbl(*run_args(progress, 3), cwd=tmp_path).wait(timeout=300) == 0
+    doc = json.loads(progress.read_text())
+    doc["done"], doc["records"], doc["greedy"] = False, doc["records"][:2], []
+    return progress, doc
+
+
+def test_a_corrupt_progress_file_is_one_line_on_resume_and_never_run_on(tmp_path):
+    """Every way a hand-edited or damaged progress file can be wrong is refused before any
+    episode runs, in one line that says where; nothing is written."""
+    import pytest  # noqa: F401  (the module's tests import it where they need it)
+
+    progress, doc = _stopped_progress(tmp_path)
+
+    def edited(change) -> str:
+        d = json.loads(json.dumps(doc))
+        change(d)
+        return json.dumps(d)
+
+    cases = [
+        (edited(lambda d: d["records"][1].update(reward="abc")), "records[1].reward: must be a finite number"),
+        (edited(lambda d: d["records"][0].update(goal="yes")), "records[0].goal: must be true or false"),
+        (json.dumps(doc).replace('"reward": 1.0', '"reward": NaN', 1), "NaN is not a JSON number"),
+        (edited(lambda d: d.update(done="no")), "done: must be true or false"),
+        (edited(lambda d: d.update(records=d["records"] * 5)), "10 episode records for a plan of 3"),
+        (edited(lambda d: d["records"][1].update(episode=7)), "records[1].episode is 7, not 1"),
+        (edited(lambda d: d["records"][0].update(scene="nowhere")), "records[0].scene 'nowhere'"),
+        (edited(lambda d: d["records"][0].update(ticks=[1])), "records[0].ticks: must be an integer"),
+        (edited(lambda d: d.update(greedy="x")), "greedy: must be a list"),
+        (edited(lambda d: d.update(done=True)), "2 episode records for a plan of 3 episodes (it says it is done)"),
+    ]
+    assert '"reward": 1.0' in json.dumps(doc)
+    for text, why in cases:
+        progress.write_text(text)
+        p = cbl(*run_args(progress, 3, "--no-record", "--resume"), cwd=tmp_path)
+        err = p.stderr.read()
+        assert p.wait(timeout=300) == 1, (why, err)
+        assert why in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, (why, err)
+        assert progress.read_text() == text  # not replaced
+    progress.write_text(json.dumps(doc))  # the file as the kill left it goes on
+    p = cbl(*run_args(progress, 3, "--no-record", "--resume"), cwd=tmp_path)
+    assert p.wait(timeout=300) == 0, p.stderr.read()
+    assert len(records(progress)) == 3

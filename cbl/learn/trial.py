@@ -519,12 +519,19 @@ def save_trial(path: Path, doc: dict[str, Any]) -> None:
     write_atomic(path, json.dumps(doc, allow_nan=False).encode("utf-8"), "trial file")
 
 
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a JSON number")
+
+
 def load_trial(path: Path) -> dict[str, Any]:
+    """A trial file, checked through: its plan's stages, every episode record against them (in
+    order, each in its stage, typed), the greedy runs and the policy. A trial said to be done
+    holds every episode of its plan."""
     try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+        doc = json.loads(Path(path).read_text(encoding="utf-8"), parse_constant=_no_constant)
     except RecursionError:
         raise CblDataError(f"{path}: not a readable trial file (nested too deeply)") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+    except (OSError, ValueError) as e:  # (JSON's and UnicodeDecodeError are ValueErrors)
         raise CblDataError(f"{path}: not a readable trial file: {e}") from None
     where = str(path)
     doc = jc.obj(doc, where)
@@ -532,15 +539,59 @@ def load_trial(path: Path) -> dict[str, Any]:
         raise CblDataError(f"{path}: not a CBL trial file (format {TRIAL_FORMAT} v{TRIAL_VERSION})")
     for k in ("plan", "records", "policy", "done"):
         jc.key(doc, k, where)
-    jc.obj(doc["plan"], f"{where}: plan")
-    jc.lst(doc["records"], f"{where}: records")
-    fields = set(EpisodeRecord.__dataclass_fields__)
-    required = fields - {"restores"}  # (trials saved before restores lack it)
-    for i, r in enumerate(doc["records"]):
-        if not isinstance(r, dict) or not required <= set(r) <= fields:
-            raise CblDataError(f"{path}: records[{i}] is not an episode record")
+    plan = jc.obj(doc["plan"], f"{where}: plan")
+    jc.boolean(doc["done"], f"{where}: done")
+    stages = [_stage(s, f"{where}: plan.stages[{k}]")
+              for k, s in enumerate(jc.lst(jc.key(plan, "stages", f"{where}: plan"), f"{where}: plan.stages"))]
+    records = jc.lst(doc["records"], f"{where}: records")
+    total = sum(n for n, _ in stages)
+    if len(records) > total or (doc["done"] and len(records) != total):
+        raise CblDataError(f"{path}: {len(records)} episode records for a plan of {total} episodes"
+                           + (" (it says it is done)" if doc["done"] else ""))
+    ends = np.cumsum([n for n, _ in stages])
+    for i, r in enumerate(records):
+        stage = int(np.searchsorted(ends, i, side="right"))
+        _record(r, i, stage, stages[stage][1], f"{where}: records[{i}]")
+    for i, g in enumerate(jc.lst(doc.get("greedy", []), f"{where}: greedy")):
+        g = jc.obj(g, f"{where}: greedy[{i}]")
+        jc.string(jc.key(g, "scene", f"{where}: greedy[{i}]"), f"{where}: greedy[{i}].scene")
+        jc.boolean(jc.key(g, "goal", f"{where}: greedy[{i}]"), f"{where}: greedy[{i}].goal")
+        jc.number(jc.key(g, "reward", f"{where}: greedy[{i}]"), f"{where}: greedy[{i}].reward")
+        jc.integer(jc.key(g, "transitions", f"{where}: greedy[{i}]"),
+                   f"{where}: greedy[{i}].transitions", 0)
     try:
         validate_policy(doc["policy"], "policy")
     except CblDataError as e:
         raise CblDataError(f"{path}: {e.message}") from None
     return doc
+
+
+def _stage(s: Any, where: str) -> tuple[int, tuple[str, ...]]:
+    """(episodes, scenes) of a plan's stage."""
+    s = jc.obj(s, where)
+    scenes = tuple(jc.strings(jc.key(s, "scenes", where), f"{where}.scenes"))
+    return jc.integer(jc.key(s, "episodes", where), f"{where}.episodes", 0), scenes
+
+
+def _record(r: Any, i: int, stage: int, scenes: tuple[str, ...], where: str) -> None:
+    """An episode record as a trial saves it: episode ``i`` of stage ``stage``, on one of the
+    stage's ``scenes`` (any, when the stage names none: the robot's)."""
+    fields = set(EpisodeRecord.__dataclass_fields__)
+    required = fields - {"restores"}  # (trials saved before restores lack it)
+    if not isinstance(r, dict) or not required <= set(r) <= fields:
+        raise CblDataError(f"{where} is not an episode record")
+    if jc.integer(r["episode"], f"{where}.episode") != i:
+        raise CblDataError(f"{where}.episode is {r['episode']}, not {i}: the records are not in order")
+    if jc.integer(r["stage"], f"{where}.stage") != stage:
+        raise CblDataError(f"{where}.stage is {r['stage']}: episode {i} is in stage {stage}")
+    scene = jc.string(r["scene"], f"{where}.scene")
+    if scenes and scene not in scenes:
+        raise CblDataError(f"{where}.scene '{scene}' is not one of its stage's ({', '.join(scenes)})")
+    jc.integer(r["seed"], f"{where}.seed", 0)
+    jc.boolean(r["goal"], f"{where}.goal")
+    jc.number(r["reward"], f"{where}.reward")
+    for k in ("transitions", "ticks", "restores"):
+        if k in r:
+            jc.integer(r[k], f"{where}.{k}", 0)
+    jc.number(r["time"], f"{where}.time", 0.0)
+    jc.string(r["message"], f"{where}.message")
