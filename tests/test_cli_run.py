@@ -138,3 +138,32 @@ def test_the_files_a_run_writes_are_checked_before_it_starts(tmp_path):
     out = cbl("run", program, "--experiment", "planar_staged", "--plant", "planar", "--episodes",
               "11", "--no-record", cwd=tmp_path)
     assert out.returncode == 2 and "experiment 'planar_staged' has 10 episodes" in out.stderr
+
+
+def test_a_policy_is_not_run_against_another_list_of_actions(tmp_path):
+    """A Q-table's columns are the program's actions in order: the saved table names them, and
+    a program whose actions were reordered since refuses it in one line (the count alone
+    matched: before, the values went to the wrong actions without a word)."""
+    planar = ROOT / "tests" / "programs" / "planar.cbl"
+    out = cbl("run", str(planar), "--program", "learn_reach_touch", "--plant", "planar",
+              "--episodes", "2", "--no-record", "--save-policy", "p.json", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    saved = json.loads((tmp_path / "p.json").read_text())
+    assert saved["qtable"]["actions"][1:3] == ["reach(x, arm)", "touch(f, hand)"]
+    swapped = tmp_path / "planar.cbl"
+    text = planar.read_text()
+    head, rest = text.split("program learn_reach_touch {", 1)
+    rest = rest.replace("        reach(x, arm)\n        touch(f, hand)\n",
+                        "        touch(f, hand)\n        reach(x, arm)\n", 1)
+    swapped.write_text(head + "program learn_reach_touch {" + rest)
+    for f, code in ((swapped, 1), (planar, 0)):
+        out = cbl("run", str(f), "--program", "learn_reach_touch", "--plant", "planar",
+                  "--episodes", "1", "--no-record", "--greedy", "--policy", "p.json",
+                  "--progress", "again.json", cwd=tmp_path)
+        assert out.returncode == code, out.stderr
+    assert out.returncode == 0
+    out = cbl("run", str(swapped), "--program", "learn_reach_touch", "--plant", "planar",
+              "--episodes", "1", "--no-record", "--policy", "p.json", cwd=tmp_path)
+    assert out.returncode == 1 and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert ("learned over other actions: its action 2 is 'reach(x, arm)', program "
+            "'learn_reach_touch' has 'touch(f, hand)' there") in out.stderr

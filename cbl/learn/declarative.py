@@ -22,7 +22,7 @@ def new_table(program: ProgramDef, rng: np.random.Generator) -> QTable:
     if learn is None:
         raise ValueError(f"program '{program.name}' does not learn")
     return QTable(len(program.actions), learn.alpha, learn.gamma, learn.epsilon, rng,
-                  start=starting_policy(program))
+                  start=starting_policy(program), actions=[a.text for a in program.actions])
 
 
 class QPolicy:

@@ -14,7 +14,7 @@ learned values say otherwise; it changes no value.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -30,7 +30,8 @@ class QTable:
     """Q(s, a) for states seen so far, epsilon-greedy choice with seeded tie-breaks."""
 
     def __init__(self, n_actions: int, alpha: float, gamma: float, epsilon: float,
-                 rng: np.random.Generator, *, start: StartPolicy | None = None):
+                 rng: np.random.Generator, *, start: StartPolicy | None = None,
+                 actions: Sequence[str] | None = None):
         if not isinstance(n_actions, int) or isinstance(n_actions, bool) or n_actions < 1:
             raise CblRuntimeError(f"a Q-table needs at least one action, not {n_actions!r}")
         for name, v in (("alpha", alpha), ("gamma", gamma), ("epsilon", epsilon)):
@@ -40,6 +41,11 @@ class QTable:
         self.alpha, self.gamma, self.epsilon = float(alpha), float(gamma), float(epsilon)
         self.rng = rng
         self.start = start
+        # what the columns are: the program's actions as text, in order (saved with the table,
+        # so that a table is never read against another list of actions)
+        self.actions = tuple(actions) if actions is not None else None
+        if self.actions is not None and len(self.actions) != n_actions:
+            raise CblRuntimeError(f"{len(self.actions)} action names for {n_actions} actions")
         self._q: dict[State, np.ndarray] = {}
         self._zeros = np.zeros(n_actions)  # the row of every unseen state; never written
 
@@ -102,21 +108,25 @@ class QTable:
     # --- data ------------------------------------------------------------------------------
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        out: dict[str, Any] = {
             "kind": QTABLE_KIND,
             "n_actions": self.n_actions,
             "alpha": self.alpha,
             "gamma": self.gamma,
             "epsilon": self.epsilon,
-            "entries": [{"state": list(s), "values": row.tolist()} for s, row in self._q.items()],
         }
+        if self.actions is not None:
+            out["actions"] = list(self.actions)
+        out["entries"] = [{"state": list(s), "values": row.tolist()} for s, row in self._q.items()]
+        return out
 
     @classmethod
     def from_json(cls, d: Any, rng: np.random.Generator, *, start: StartPolicy | None = None,
                   where: str = "qtable") -> QTable:
         """Rebuild a table saved by :meth:`to_json`; a malformed one raises CblDataError."""
         d = validate_qtable(d, where)
-        t = cls(d["n_actions"], d["alpha"], d["gamma"], d["epsilon"], rng, start=start)
+        t = cls(d["n_actions"], d["alpha"], d["gamma"], d["epsilon"], rng, start=start,
+                actions=d.get("actions"))
         for e in d["entries"]:
             t._q[tuple(e["state"])] = np.array(e["values"], dtype=float)
         return t
@@ -160,6 +170,8 @@ def validate_qtable(d: Any, where: str = "qtable") -> dict[str, Any]:
     out: dict[str, Any] = {"kind": QTABLE_KIND, "n_actions": n}
     for k in ("alpha", "gamma", "epsilon"):
         out[k] = jc.number(jc.key(d, k, where), f"{where}.{k}", 0.0, 1.0)
+    if "actions" in d:  # the program's actions the columns are, in order (tables saved since
+        out["actions"] = jc.strings(d["actions"], f"{where}.actions", n)  # session 18)
     entries, seen = [], set()
     for i, e in enumerate(jc.lst(jc.key(d, "entries", where), f"{where}.entries")):
         w = f"{where}.entries[{i}]"

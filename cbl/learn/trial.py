@@ -192,6 +192,7 @@ def learner_from_policy(checked: CheckedProgram, policy: Mapping[str, Any],
         if table.n_actions != len(prog.actions):
             raise CblDataError(f"the policy's Q-table has {table.n_actions} actions; "
                                f"program '{name}' has {len(prog.actions)}")
+        _check_actions(table, prog, "the policy's Q-table")
         _check_states(table, prog)
     proc = None
     if policy.get("procedural") is not None and checked.robot is not None:
@@ -212,11 +213,23 @@ def learner_from_policy(checked: CheckedProgram, policy: Mapping[str, Any],
             if t.n_actions != len(sub.actions):
                 raise CblDataError(f"the policy's Q-table of '{n}' has {t.n_actions} actions; "
                                    f"program '{n}' has {len(sub.actions)}")
+            _check_actions(t, sub, f"the policy's Q-table of '{n}'")
             _check_states(t, sub)
         else:  # (a policy saved before programs learned as actions)
             t = new_table(sub, _sub_rng(n))
         subtables[n] = t
     return Learner(prog, table, proc, memory, subtables)
+
+
+def _check_actions(table: QTable, prog: ProgramDef, what: str) -> None:
+    """The table's columns are ``prog``'s actions in order (a table that names them: since
+    session 18); from here on it names them as the program writes them."""
+    texts = tuple(a.text for a in prog.actions)
+    if table.actions is not None and table.actions != texts:
+        i = next(k for k, (a, b) in enumerate(zip(table.actions, texts)) if a != b)
+        raise CblDataError(f"{what} was learned over other actions: its action {i + 1} is "
+                           f"'{table.actions[i]}', program '{prog.name}' has '{texts[i]}' there")
+    table.actions = texts
 
 
 def _check_states(table: QTable, prog: ProgramDef) -> None:
