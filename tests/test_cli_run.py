@@ -167,3 +167,18 @@ def test_a_policy_is_not_run_against_another_list_of_actions(tmp_path):
     assert out.returncode == 1 and len(out.stderr.strip().splitlines()) == 1, out.stderr
     assert ("learned over other actions: its action 2 is 'reach(x, arm)', program "
             "'learn_reach_touch' has 'touch(f, hand)' there") in out.stderr
+
+
+def test_a_policy_with_references_of_an_effector_the_robot_lacks_is_refused(tmp_path):
+    planar = ROOT / "tests" / "programs" / "planar.cbl"
+    out = cbl("run", str(planar), "--program", "learn_reach_touch", "--plant", "planar",
+              "--episodes", "1", "--no-record", "--save-policy", "p.json", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads((tmp_path / "p.json").read_text())
+    doc["references"]["nosuch"] = {"format": "cbl.sample_memory", "version": 1, "robot": "",
+                                   "effector": "", "explore": 0.2, "spread": 0.05,
+                                   "capacity": 10, "configs": [[0.1, 0.2]]}
+    (tmp_path / "p.json").write_text(json.dumps(doc))
+    out = cbl("run", str(planar), "--program", "learn_reach_touch", "--plant", "planar",
+              "--episodes", "1", "--no-record", "--policy", "p.json", cwd=tmp_path)
+    assert out.returncode == 1 and "references are of effector(s) nosuch" in out.stderr, out.stderr

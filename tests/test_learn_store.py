@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cbl.control.sampled import SampleMemory
 from cbl.errors import CblDataError
 from cbl.lang.checked import ControllerAction, PrimitiveDef, Slot
 from cbl.learn.procedural import ProceduralPolicy
@@ -43,7 +44,8 @@ def learned(seed: int = 0) -> dict:
     p.fit()
     return make_policy(program="reach_touch", file_hash=source_hash(SOURCE), seed=seed,
                        episodes=7, qtable=q.to_json(), procedural=p.to_json(),
-                       references={"saccade": [[0.1, -0.2], [0.0, 0.3]]}, trial=3)
+                       references={"head": SampleMemory(configs=[[0.1, -0.2], [0.0, 0.3]]).to_json()},
+                       trial=3)
 
 
 def test_round_trip(tmp_path):
@@ -123,11 +125,15 @@ def test_unwritable_folder(tmp_path):
 
 def test_unsavable_values_are_refused(tmp_path):
     d = learned()
-    d["references"] = {"x": float("nan")}
+    d["meta"]["note"] = float("nan")
     with pytest.raises(CblDataError, match="not plain JSON"):
         save_policy(tmp_path / "p.json", d)
-    d["references"] = {"x": object()}
+    d["meta"]["note"] = object()
     with pytest.raises(CblDataError, match="not plain JSON"):
+        save_policy(tmp_path / "p.json", d)
+    d = learned()
+    d["references"] = {"x": float("nan")}  # (not a sample memory)
+    with pytest.raises(CblDataError, match="references.x: sample memory: must be an object"):
         save_policy(tmp_path / "p.json", d)
     d = learned()
     d["qtable"]["alpha"] = 3.0
@@ -164,6 +170,10 @@ def edited(fn) -> str:
     (edited(lambda d: d["procedural"]["actions"]["reach(x, arm)"]["tree"]["left"].__setitem__(0, 0)),
      "children"),
     (edited(lambda d: d.update(references=[1])), "references: must be an object"),
+    (edited(lambda d: d.update(references={"head": 3})), "references.head: sample memory: must be an object"),
+    (edited(lambda d: d["references"]["head"]["configs"].append([1.0])),
+     "references.head: sample memory: configs differ in length"),
+    (edited(lambda d: d["qtable"].update(actions=["a"])), "qtable.actions: must have 3 items, not 1"),
     (edited(lambda d: d["meta"].update(robot=5)), "policy.meta.robot: must be a string"),
     (json.dumps(learned()).replace('"alpha": 0.1', '"alpha": NaN'), "NaN is not a number"),
 ])

@@ -23,6 +23,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from cbl.control.sampled import SampleMemory
 from cbl.errors import CblDataError
 from cbl.learn import jsoncheck as jc
 from cbl.learn.procedural_json import validate_procedural
@@ -117,8 +118,12 @@ def validate_policy(d: Any, where: str = "policy") -> dict[str, Any]:
         validate_qtable(d["qtable"], "qtable")
     if jc.key(d, "procedural", where) is not None:
         validate_procedural(d["procedural"], "procedural")
-    if jc.key(d, "references", where) is not None:
-        jc.obj(d["references"], "references")
+    if jc.key(d, "references", where) is not None:  # a sample memory per effector
+        for effector, memory in jc.obj(d["references"], "references").items():
+            try:
+                SampleMemory.from_json(memory)
+            except CblDataError as e:
+                raise jc.fail(f"references.{effector}", e.message) from None
     for name, table in jc.obj(d.get("programs", {}), "programs").items():
         validate_qtable(table, f"programs.{name}")
     return d

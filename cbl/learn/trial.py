@@ -198,6 +198,10 @@ def learner_from_policy(checked: CheckedProgram, policy: Mapping[str, Any],
     if policy.get("procedural") is not None and checked.robot is not None:
         proc = ProceduralPolicy.from_json(policy["procedural"], checked.robot, rng)
     memory = {e: SampleMemory.from_json(m) for e, m in (policy.get("references") or {}).items()}
+    strange = sorted(e for e in memory if checked.robot is not None and e not in checked.robot.effectors)
+    if strange:
+        raise CblDataError(f"the policy's references are of effector(s) {', '.join(strange)}, which "
+                           f"robot '{checked.robot.name}' does not have")
     saved = policy.get("programs") or {}
     wanted = learning_subprograms(checked, name)
     strange = sorted(set(saved) - set(wanted))
