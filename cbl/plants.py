@@ -41,7 +41,7 @@ def rate_options(kind: str, physics_hz: float | None = None,
     """The rate flags (``--physics-hz``, ``--control-hz``) as plant options for ``kind``,
     checked before anything runs: they are MuJoCo's rates, positive and finite, and the
     physics runs a whole number of steps per control tick. A bad one is a usage error naming
-    the flag."""
+    the flag. A rate given at its default is left out: such a run is the default run."""
     given = [(flag, v) for flag, v in (("physics-hz", physics_hz), ("control-hz", control_hz))
              if v is not None]
     if not given:
@@ -58,7 +58,9 @@ def rate_options(kind: str, physics_hz: float | None = None,
     except CblPlantError as e:
         flags = " ".join(f"--{flag} {v:g}" for flag, v in given)
         raise CblUsageError(f"{flags}: {e.message}") from None
-    return tuple((flag.replace("-", "_"), float(v)) for flag, v in given)
+    defaults = {"physics-hz": PHYSICS_HZ, "control-hz": CONTROL_HZ}
+    # a rate given as its default is no option: the run is the default run, and resumes it
+    return tuple((flag.replace("-", "_"), float(v)) for flag, v in given if v != defaults[flag])
 
 
 def run_params(kind: str, robot: Robot, **overrides: Any) -> RunParams:

@@ -64,3 +64,17 @@ def test_run_parameters_that_cannot_run_are_refused_when_read(options, words):
     controller (or never: a gain of 0 ran every episode to its limit without moving)."""
     with pytest.raises(ValueError, match=re.escape(words)):
         RunParams(**options)
+
+
+def test_a_rate_given_at_its_default_is_the_default_run():
+    """`--physics-hz 500` is the run without the flag (its trials resume each other); another
+    rate is an option of the plant, and a bad one a usage error."""
+    pytest.importorskip("mujoco")
+    from cbl.errors import CblUsageError
+    from cbl.plants import rate_options
+
+    assert rate_options("mujoco") == ()
+    assert rate_options("mujoco", 500.0) == () == rate_options("mujoco", 500.0, 100.0)
+    assert rate_options("mujoco", 200.0) == (("physics_hz", 200.0),)
+    with pytest.raises(CblUsageError, match="--physics-hz 250"):
+        rate_options("mujoco", 250.0)
