@@ -80,6 +80,9 @@ def test_query_prints_the_binding_psi_chooses(tmp_path):
     assert bad.returncode == 2 and "no learned action 'each'" in bad.stderr
     bad = cbl("query", "p.json", "reach", "colour=red", cwd=tmp_path)
     assert bad.returncode == 2 and "unknown context feature 'colour'" in bad.stderr
+    bad = cbl("query", "p.json", "reach", "locale=left", cwd=tmp_path)  # Dexter's, not the tree's
+    assert bad.returncode == 2, bad.stderr
+    assert "the policy's tree does not read 'locale': it reads position, velocity, volume" in bad.stderr
     bad = cbl("query", "p.json", "reach", "position=inf,-inf,1", cwd=tmp_path)
     assert bad.returncode == 2 and "takes finite numbers" in bad.stderr
     bad = cbl("query", "p.json", "reach", "volume=0.1", "volume=0.2", cwd=tmp_path)

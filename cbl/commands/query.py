@@ -14,8 +14,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("action", help="an abstract action as learned (e.g. 'reach', or "
                                   "'touch(f, hand) <| reach(x, arm)')")
     p.add_argument("context", nargs="*", metavar="FEATURE=VALUE",
-                   help="context features: position=0.5,-0.3,0.8 velocity=0,0.2,0 volume=0.0005 locale=left; "
-                        "a feature not given reads as not perceived, as when the object is out of view")
+                   help="the context features the policy's tree reads (its program's `procedural "
+                        "tree(features = [...])`), e.g. position=0.5,-0.3,0.8 velocity=0,0.2,0 "
+                        "volume=0.0005; a feature not given reads as not perceived, as when the "
+                        "object is out of view")
     p.add_argument("--robot", help="the robot (a name or a robot folder) the policy was learned on (default: from the policy)")
 
 
@@ -83,6 +85,9 @@ def _context(items: list[str], features: tuple[str, ...], robot) -> dict[str, ob
             raise CblUsageError(f"context feature '{k}' is given twice")
         given.add(k)
         if k not in features:
+            if k in robot.features:  # the robot's, but not one this tree was learned on
+                raise CblUsageError(f"the policy's tree does not read '{k}': it reads "
+                                    f"{', '.join(features)}")
             raise CblUsageError(f"unknown context feature '{k}'{did_you_mean(k, list(features))}")
         f = robot.features[k]
         if f.kind == "discrete":
