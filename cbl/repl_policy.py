@@ -28,10 +28,18 @@ def policy_lines(program: ProgramDef, learner: Any = None) -> list[str]:
                                                    if program.policy else ""))
         out += _table_lines(learner, actions)
     if program.procedural is not None:
-        out.append(f"procedural {program.procedural.kind}(features = "
-                   f"[{', '.join(program.procedural.features)}])")
+        proc = program.procedural
+        params = "".join(f", {k} = {_param(v)}" for k, v in proc.params.items())
+        out.append(f"procedural {proc.kind}(features = [{', '.join(proc.features)}]{params})")
         out += _tree_lines(learner)
     return out
+
+
+def _param(v: Any) -> str:
+    """A parameter's value as the program writes it (numbers as %g, lists in brackets)."""
+    if isinstance(v, tuple):
+        return "[" + ", ".join(_param(x) for x in v) + "]"
+    return f"{v:g}" if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
 
 
 def _table_lines(learner: Any, actions: list[str]) -> list[str]:

@@ -39,3 +39,10 @@ def test_learned_policy_summary():
     lines = policy_lines(prog, learner)
     assert "  learned, 1 state(s) seen (greedy action, Q):" in lines
     assert "  (X, X, X) => saccade_track  (0.100)" in lines
+
+
+def test_the_procedural_clause_shows_its_parameters():
+    c = load_program(Path(__file__).parents[1] / "programs" / "reach_touch.cbl")
+    lines = policy_lines(c.programs["reach_touch"])
+    assert ("procedural tree(features = [position, velocity, volume], min_samples_leaf = 4, "
+            "ccp_alpha = 0.05)") in lines
