@@ -136,8 +136,8 @@ def _help(repl: "Repl", t: Typed) -> None:
         name = ":" + t.arg.lstrip(":")
         cmd = COMMANDS.get(ALIASES.get(name, name))
         if cmd is None:
-            raise CblUsageError(f"no command {name}"
-                                f"{did_you_mean(name[1:], [c[1:] for c in [*COMMANDS, *ALIASES]])}")
+            raise CblUsageError(f"no command {name}{did_you_mean(name, list(COMMANDS))}; "
+                                ":help lists them")
         also = [a for a, c in ALIASES.items() if COMMANDS[c] is cmd]
         repl.say(f"{cmd.usage}\n    {cmd.doc}" + (f"\n    (also {', '.join(also)})" if also else ""))
         return

@@ -60,6 +60,8 @@ def test_help_and_aliases():
     assert ":run PROGRAM|ACTION\n    run a program, or one action" in out
     assert out.count("Commands:") == 1  # :h, then :q stopped reading
     assert "error: no command :frob" in err
+    _, err, _ = session([":help :quti"])  # the command as it is typed, colon and all
+    assert err.strip() == "error: no command :quti; did you mean :quit?; :help lists them"
     out, err, _ = session([":help q", ":help exit", ":help ?"])
     assert err == "" and out.count(":quit\n    leave") == 2 and "(also :q, :exit)" in out
     assert ":help [COMMAND]\n    this help\n    (also :h, :?)" in out
