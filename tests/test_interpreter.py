@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cbl.errors import CblRuntimeError
@@ -146,3 +147,40 @@ program learner {
     c = load_program(f)
     with pytest.raises(CblRuntimeError, match="learns its policy"):
         Interpreter(c, PlanarPlant(c.robot)).run_episode("learner", scene="front")
+
+
+def test_where_tracking_converged_is_remembered_for_the_sampled_saccade():
+    """saccade's reference is theta_ref ~ P(theta | q = center) (paper s.2.2.1): each time track
+    converges on the head, the head's configuration then joins the head's sample memory, and
+    the next search draws around it."""
+    from cbl.lang.load import load_program
+    from cbl.testing.planar import PlanarPlant
+
+    checked = load_program(Path(__file__).parent / "programs" / "planar.cbl")
+    plant = PlanarPlant(checked.robot)
+
+    class Converged(Observer):
+        """The head's configuration at each tick track is converged (what should be kept)."""
+
+        tick_every = 1
+
+        def __init__(self):
+            self.configs = []
+
+        def on_tick(self, view):
+            for s in view.primitives:
+                if s.key.startswith("track(") and s.symbol == "1":
+                    self.configs.append(np.array(plant.signal("theta_head"), dtype=float))
+
+    seen = Converged()
+    interp = Interpreter(checked, plant, observers=[seen])
+    assert "head" not in interp.memory
+    ep = interp.run_episode("saccade_track", scene="hidden", seed=3)
+    assert ep.goal and seen.configs
+    memory = interp.memory["head"]
+    assert len(memory) >= 1
+    kept = memory.configs[-1]
+    assert min(np.linalg.norm(kept - c) for c in seen.configs) < 1e-9
+    before = len(memory)
+    ep2 = interp.run_episode("saccade_track", scene="hidden", seed=4)
+    assert ep2.goal and len(interp.memory["head"]) > before
