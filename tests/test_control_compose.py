@@ -293,3 +293,83 @@ def test_an_inferior_on_other_columns_skips_the_projection_bit_for_bit(seed, lev
     assert all(skipped._alone)
     full._alone = [False] * levels
     assert np.array_equal(skipped.compose(), full.compose())
+
+
+def _contributions(prims: list[Primitive], union: np.ndarray) -> list[np.ndarray]:
+    """Each primitive's own term of the composite it is in (lowest first), over ``union``: the
+    command of it and its superiors less the command of the superiors alone."""
+    def command(ps):
+        comp = Composite(ps, **EXACT)
+        out = np.zeros(union.size)
+        out[np.searchsorted(union, comp.union)] = comp.compose()
+        return out
+
+    full = [command(prims[i:]) for i in range(len(prims))] + [np.zeros(union.size)]
+    return [full[i] - full[i + 1] for i in range(len(prims))]
+
+
+@settings(max_examples=60, deadline=None)
+@given(stacks(levels=4))
+def test_each_term_lies_in_the_nullspace_of_its_superiors(case):
+    """J N = 0 on the projector the composite itself builds: an inferior's term moves no
+    superior's potential, to first order (the composite's, not cbl.control.linalg's)."""
+    plant, prims = case
+    union = Composite(prims, **EXACT).union
+    for p in prims:
+        p.evaluate()
+    assume(well_conditioned(prims, union))
+    terms = _contributions(prims, union)
+    scale = max(np.linalg.norm(t) for t in terms)
+    for i, term in enumerate(terms):
+        for sup in prims[i + 1:]:
+            g = embedded(sup, union)
+            assert abs(g.dot(term)) <= 1e-8 * np.linalg.norm(g) * max(scale, 1.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(stacks(levels=3), st.integers(0, 2**32 - 1))
+def test_the_composites_projector_is_idempotent_and_annuls_its_superiors(case, seed):
+    """N N = N and J_sup N = 0 for the implicit projector N = I - sum w h h^T that a compose
+    leaves for its lowest primitive (its two superiors)."""
+    plant, prims = case
+    comp = Composite(prims, **EXACT)
+    comp.compose()
+    for p in prims:
+        p.evaluate()
+    assume(well_conditioned(prims, comp.union))
+    comp.compose()
+    v = np.random.default_rng(seed).normal(size=comp.union.size)
+    once = comp._project(v, 2).copy()
+    twice = comp._project(once.copy(), 2).copy()
+    assert np.allclose(twice, once, atol=1e-9 * np.linalg.norm(v))
+    for sup in prims[1:]:
+        g = embedded(sup, comp.union)
+        assert abs(g.dot(once)) <= 1e-8 * np.linalg.norm(g) * np.linalg.norm(v)
+
+
+def test_a_superior_almost_in_the_span_of_a_higher_one_is_damped():
+    """rank_tol: a superior whose gradient is (nearly) a higher one's adds no constraint of its
+    own, so the inferior keeps the direction that the near-copy's sliver of difference would
+    have taken from it; with rank_tol = 0 that sliver removes a whole direction."""
+    n = 3
+    effs = {f"e{i}": [0, 1, 2] for i in range(3)}
+    sigs = {"s0": linear_map(np.array([[0.0, 1.0, 1.0]]), np.array([1.0])),  # the inferior
+            "s1": linear_map(np.array([[1.0, 1e-7, 0.0]]), np.array([1.0])),  # ~ the top one
+            "s2": linear_map(np.array([[1.0, 0.0, 0.0]]), np.array([1.0]))}  # the top
+    robot = make_robot("near", {s: "x" for s in sigs}, list(effs))
+    plant = MapPlant(robot, n, effs, sigs, q=np.zeros(n))
+
+    def inferior_term(rank_tol: float, with_copy: bool) -> np.ndarray:
+        names = ["0", "1", "2"] if with_copy else ["0", "2"]
+        prims = [Primitive(zero_ref(f"p{i}"), f"s{i}", f"e{i}", plant) for i in names]
+        for p in prims:
+            p.evaluate()
+        opts = dict(EXACT, rank_tol=rank_tol)
+        return Composite(prims, **opts).compose() - Composite(prims[1:], **opts).compose()
+
+    alone = inferior_term(1e-3, with_copy=False)  # under the top one only: e1 and e2 both move
+    assert abs(alone[1]) > 0.1 and abs(alone[2]) > 0.1
+    damped = inferior_term(1e-3, with_copy=True)
+    assert np.allclose(damped, alone, atol=1e-6 * np.linalg.norm(alone))
+    exact = inferior_term(0.0, with_copy=True)  # the sliver along e1 takes e1 away altogether
+    assert abs(exact[1]) < 1e-6 * np.linalg.norm(alone) and abs(exact[2]) > 0.1
