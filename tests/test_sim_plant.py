@@ -5,6 +5,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import cbl.sim
 from cbl.errors import CblPlantError, CblRuntimeError
@@ -80,6 +82,26 @@ def test_arm_quantity_jacobian_matches_finite_differences(plant, effector):
     assert np.allclose(J, fd, atol=1e-5)
     if effector == "arm_both":  # each palm moves with its own arm only
         assert not J[:3, 7:].any() and not J[3:, :7].any()
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.sampled_from(["arm_left", "arm_right"]), st.integers(0, 2**32 - 1))
+def test_arm_quantity_jacobian_matches_finite_differences_anywhere_in_its_range(plant, effector, seed):
+    """Not only at home: any configuration within the joints' limits (at the limits the
+    finite difference would step outside them)."""
+    plant.reset(None, 0)
+    ix = plant.motor_indices(effector)
+    lo, hi = plant.b.motors.lower[ix], plant.b.motors.upper[ix]
+    q = np.random.default_rng(seed).uniform(lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo))
+    plant.data.qpos[plant.b.motors.qadr[ix]] = q
+    mujoco.mj_forward(plant.model, plant.data)
+    plant.refresh()
+    x, J = plant.quantity(effector, "x")
+    J = J.copy()
+    sites = plant.b.effectors[effector].sites
+    fd = _fd(plant, effector,
+             lambda: np.concatenate([plant.b.signs * plant.data.site_xpos[s] for s in sites]))
+    assert np.allclose(J, fd, atol=1e-5)
 
 
 def test_the_quantity_is_in_the_robot_frame(plant):
