@@ -136,6 +136,7 @@ def test_signal_jacobian_pairs(plant):
     assert plant.signal_jacobian("f_hand_left", "hand_both").shape == (3, 8)
     assert plant.signal_jacobian("f_hand_left", "hand_right") is None
     assert plant.named_reference("center", "q_sat").tolist() == [160.0, 120.0]
+    assert plant.named_reference("center", "q_sat") is plant.named_reference("center", "q_sat")  # made once
     assert plant.named_reference("center", "x_sat") is None
     assert plant.named_reference("somewhere", "q_sat") is None
 

@@ -150,8 +150,12 @@ class MujocoPlant:
 
     def named_reference(self, name: str, sensor: str) -> np.ndarray | None:
         if name == "center" and self._source(sensor) == "image":
-            c = self.b.vision.cameras[self.b.image_camera[sensor]]
-            return np.array([0.5 * c.width, 0.5 * c.height])
+            center = self._centers.get(sensor)  # (asked for every tick track runs)
+            if center is None:
+                c = self.b.vision.cameras[self.b.image_camera[sensor]]
+                center = self._centers[sensor] = np.array([0.5 * c.width, 0.5 * c.height])
+                center.setflags(write=False)
+            return center
         return None
 
     def apply(self, indices: np.ndarray, dq: np.ndarray) -> None:
@@ -387,6 +391,7 @@ class MujocoPlant:
         self._tick = 0
         self._signals: dict[str, list] = {}  # sensor -> [tick, value]
         self._image_jac: dict[tuple[str, str], tuple[int, np.ndarray | None]] = {}
+        self._centers: dict[str, np.ndarray] = {}  # the image centre per image sensor (read-only)
         self._view_frame: dict[str, int] = {}  # stereo sensor -> the frame its buffer holds
         d = self.data  # views of MuJoCo's arrays, made once (each attribute access makes one)
         self._sensordata, self._qpos = d.sensordata, d.qpos
