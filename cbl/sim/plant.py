@@ -122,10 +122,11 @@ class MujocoPlant:
         fixed = self._constant_jac.get(sensor)  # touch, joints, stereo: asked for every tick
         if fixed is not None and effector in fixed:
             return fixed[effector]
-        memo = self._image_jac.get((sensor, effector))  # (a pair in it was checked before)
-        if memo is None or memo[0] != self._tick:
+        memo = self._image_jac.get((sensor, effector))
+        if memo is None:  # a pair first asked for: its names are checked once
             self._source(sensor)  # (an unknown sensor or effector is named in the error)
             self._effector(effector)
+        if memo is None or memo[0] != self._tick:
             memo = self._image_jac[(sensor, effector)] = (
                 self._tick, self._image_jacobian(sensor, effector))
         return memo[1]
