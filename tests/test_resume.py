@@ -405,8 +405,6 @@ def _stopped_progress(tmp_path: Path) -> tuple[Path, dict]:
 def test_a_corrupt_progress_file_is_one_line_on_resume_and_never_run_on(tmp_path):
     """Every way a hand-edited or damaged progress file can be wrong is refused before any
     episode runs, in one line that says where; nothing is written."""
-    import pytest  # noqa: F401  (the module's tests import it where they need it)
-
     progress, doc = _stopped_progress(tmp_path)
 
     def edited(change) -> str:
