@@ -141,7 +141,7 @@ class Interpreter:
         self._composites: dict[tuple[str, Binding], Composite] = {}
         self._cycles: dict[str, _Cycle] = {}
         self._candidates: dict[tuple[str, str, frozenset[str] | None], list[tuple[str, str]]] = {}
-        self._had_reference: set[str] = set()  # controllers that have had a reference this episode
+        self._had_reference: set[str] = set()  # controllers that have had a reference since their last loss this episode
         self._driven: set[str] = set()  # controllers that ended a step they ran at 0 or 1
         self._ran: tuple[str, ...] = ()  # the controllers that ran on the last tick
         self._earned: set[str] = set()  # controllers engaged at a rewarded or goal transition
@@ -606,7 +606,10 @@ class Interpreter:
         then."""
         keys = [controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, binding)]
         symbols = [self._predicates[k].symbol for k in keys]
+        # a loss is a reference had since the last loss, now gone: a step that begins and ends
+        # without it (the ball is still out of view) loses nothing more
         lost = {k for k, x in zip(keys, symbols) if x == UNDEFINED and k in self._had_reference}
+        self._had_reference -= lost
         self._had_reference.update(k for k, p in self._predicates.items()
                                    if p.symbol in (MOVING, CONVERGED))
         if lost:
