@@ -12,8 +12,27 @@ def output_problem(path: Path) -> str | None:
     (a folder there, no such folder, a folder not writable); None when it can."""
     if path.is_dir():
         return "is a folder, not a file"
+    if path.exists() and not os.access(path, os.W_OK):
+        return "is not writable (it is not replaced)"
     if not path.parent.is_dir():
         return f"folder '{path.parent}' does not exist"
     if not os.access(path.parent, os.W_OK):
         return f"folder '{path.parent}' is not writable"
+    return None
+
+
+def same_files(named: dict[str, Path], sources: list[Path]) -> str | None:
+    """Why the files a command is told to write cannot all be written: two of them are one file
+    (links followed), or one is a program file it reads. ``named``: flag -> path. None when they
+    are all different."""
+    seen: dict[str, str] = {}
+    for flag, path in named.items():
+        real = os.path.realpath(path)
+        if real in seen:
+            return f"{seen[real]} and {flag} name the same file ({path}): each needs its own"
+        seen[real] = flag
+    for src in sources:
+        flag = seen.get(os.path.realpath(src))
+        if flag is not None:
+            return f"{flag} {named[flag]} is a program file this run reads: it is not replaced"
     return None

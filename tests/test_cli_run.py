@@ -185,3 +185,44 @@ def test_a_policy_with_references_of_an_effector_the_robot_lacks_is_refused(tmp_
     out = cbl("run", str(planar), "--program", "learn_reach_touch", "--plant", "planar",
               "--episodes", "1", "--no-record", "--policy", "p.json", cwd=tmp_path)
     assert out.returncode == 1 and "references are of effector(s) nosuch" in out.stderr, out.stderr
+
+
+def test_output_files_never_replace_each_other_the_program_or_someone_elses_file(tmp_path):
+    """Two flags naming one file, a flag naming the program or a file of another kind, and a
+    run that would save over the policy it starts from: each a usage error before the run,
+    and every file as it was."""
+    import shutil
+
+    planar = tmp_path / "planar.cbl"
+    shutil.copy(ROOT / "tests" / "programs" / "planar.cbl", planar)
+    source = planar.read_text()
+    base = ("run", "planar.cbl", "--program", "learn_reach_touch", "--plant", "planar",
+            "--episodes", "1", "--no-record")
+    (tmp_path / "mine.json").write_text('{"mine": 1}')
+    cases = [
+        (("--save-policy", "planar.cbl"), "--save-policy planar.cbl is a program file this run reads"),
+        (("--summary", "e.json", "--progress", "e.json"), "--progress and --summary name the same file"),
+        (("--summary", "x.json", "--save-policy", "./x.json"), "--summary and --save-policy name the same file"),
+        (("--save-policy", "mine.json"), "--save-policy mine.json holds something other than a CBL policy"),
+        (("--summary", "mine.json"), "--summary mine.json holds something other than a cbl run summary"),
+    ]
+    for extra, why in cases:
+        out = cbl(*base, *extra, cwd=tmp_path)
+        assert out.returncode == 2 and why in out.stderr, (extra, out.stderr)
+    assert planar.read_text() == source and (tmp_path / "mine.json").read_text() == '{"mine": 1}'
+    assert not (tmp_path / "e.json").exists() and not (tmp_path / "x.json").exists()
+    assert cbl(*base, "--save-policy", "p.json", cwd=tmp_path).returncode == 0
+    out = cbl(*base, "--policy", "p.json", "--save-policy", "p.json", "--progress", "again.json",
+              cwd=tmp_path)
+    assert out.returncode == 2 and "would replace the --policy the run starts from" in out.stderr
+
+
+def test_a_link_given_as_an_output_stays_a_link_and_its_target_is_written(tmp_path):
+    planar = ROOT / "tests" / "programs" / "planar.cbl"
+    (tmp_path / "real").mkdir()
+    link = tmp_path / "p.json"
+    link.symlink_to(tmp_path / "real" / "p.json")  # dangling until the run writes its target
+    out = cbl("run", str(planar), "--program", "learn_reach_touch", "--plant", "planar",
+              "--episodes", "1", "--no-record", "--save-policy", "p.json", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert link.is_symlink() and json.loads((tmp_path / "real" / "p.json").read_text())["format"] == "cbl-policy"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import socket
 import sys
 from pathlib import Path
@@ -97,9 +98,12 @@ def run(args: argparse.Namespace) -> int:
         plan = replace(plan, greedy=bool(args.greedy),
                        start=source_hash(Path(args.policy).read_bytes()) if args.policy else "")
     progress = Path(args.progress or f"{name}.progress.json")
+    _check_files(args, checked, progress)
     from cbl.learn.lock import hold
 
-    hold(progress.with_name(f".{progress.name}.lock"), str(progress))
+    for path in (progress, *([Path(args.summary)] if args.summary else [])):  # links followed
+        real = Path(os.path.realpath(path))
+        hold(real.with_name(f".{real.name}.lock"), str(path))
     first, done = _saved_progress(progress, args.resume, plan, params)  # before any file opens
     observers = []
     recorder = None if done else _recorder(args, checked, plan.program, plant, name, learner, first)
@@ -144,6 +148,55 @@ def run(args: argparse.Namespace) -> int:
               + (f"; episodes {first} on (the episodes before are in the earlier recording)"
                  if first else ""))
     return 0
+
+
+def _check_files(args, checked, progress: Path) -> None:
+    """The files the run writes, all at once, before any is opened: none of them the same file
+    as another or as the program's, none that holds something else replaced."""
+    from cbl.outputs import same_files
+
+    if not args.progress:
+        _check_output(str(progress), "the progress file")
+    named: dict[str, Path] = {"--progress": progress}
+    if args.summary:
+        named["--summary"] = Path(args.summary)
+        named["--summary's journal"] = Path(args.summary + ".partial")
+    if args.save_policy:
+        named["--save-policy"] = Path(args.save_policy)
+    if args.record:
+        named["--record"] = Path(args.record)
+    sources = [Path(args.file), *(Path(s) for s, _ in checked.sources if Path(s).is_file())]
+    problem = same_files(named, sources)
+    if problem is None and args.policy and args.save_policy and \
+            os.path.realpath(args.policy) == os.path.realpath(args.save_policy):
+        problem = (f"--save-policy {args.save_policy} would replace the --policy the run starts "
+                   "from, and a stopped run could not --resume from it: save to another file")
+    if problem:
+        raise CblUsageError(problem)
+    for flag, kind, ours in (("--save-policy", "a CBL policy", _is_policy),
+                             ("--summary", "a cbl run summary", _is_summary)):
+        path = named.get(flag)
+        if path is not None and path.is_file() and not ours(path):
+            raise CblUsageError(f"{flag} {path} holds something other than {kind}: it is not "
+                                "replaced (remove it, or name another file)")
+
+
+def _json_object(path: Path) -> dict[str, Any] | None:
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return None
+    return doc if isinstance(doc, dict) else None
+
+
+def _is_policy(path: Path) -> bool:
+    doc = _json_object(path)
+    return doc is not None and doc.get("format") == "cbl-policy"
+
+
+def _is_summary(path: Path) -> bool:
+    doc = _json_object(path)
+    return doc is not None and isinstance(doc.get("episodes"), list)
 
 
 def _check_output(path: str | None, flag: str) -> None:

@@ -22,6 +22,17 @@ def _plt():
     return plt
 
 
+def _save(fig: Any, path: Path) -> None:
+    """A figure as PNG, atomically: a full disk leaves the earlier file, not half a new one."""
+    import io
+
+    from cbl.learn.store import write_atomic
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    write_atomic(Path(path), buf.getvalue(), "figure")
+
+
 def plot_curves(curves: Sequence[Curve], path: Path, *, title: str = "REACHTOUCH",
                 window: int = 5, reference: Curve | None = None) -> None:
     """Average normalised reward per state transition against episode, one line per condition,
@@ -49,7 +60,7 @@ def plot_curves(curves: Sequence[Curve], path: Path, *, title: str = "REACHTOUCH
     ax.set_title(f"{title}: trailing mean over {window} episodes")
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path)
+    _save(fig, path)
     plt.close(fig)
 
 
@@ -131,7 +142,7 @@ def plot_policy_graph(edges: Sequence[tuple[str, str, str]], path: Path, title: 
     ax.axis("off")
     ax.set_title(title)
     fig.tight_layout()
-    fig.savefig(path)
+    _save(fig, path)
     plt.close(fig)
 
 
@@ -209,7 +220,7 @@ def plot_trees(trees: Sequence[tuple[str, Any, Any, Sequence[str]]], path: Path,
         ax.set_ylim(-depth - 0.5, 0.5)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path)
+    _save(fig, path)
     plt.close(fig)
 
 
@@ -252,5 +263,5 @@ def _plot_text(text: str, path: Path, title: str) -> None:
     ax.text(0, 1, "\n".join(lines), va="top", ha="left", family="monospace", fontsize=8,
             transform=ax.transAxes)
     fig.tight_layout()
-    fig.savefig(path)
+    _save(fig, path)
     plt.close(fig)

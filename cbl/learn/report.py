@@ -43,6 +43,13 @@ class Reference:
         return (same or list(self.curves.values()))[0]
 
 
+def _write(path: Path, text: str) -> None:
+    """A report file, atomically (a full disk leaves the earlier one, and says which)."""
+    from cbl.learn.store import write_atomic
+
+    write_atomic(path, text.encode("utf-8"), "report file")
+
+
 def read_reference(path: str) -> Reference:
     """Read a ``--reference`` run, once, before any trial runs: a bad one is a usage error
     now, not after the learning."""
@@ -82,8 +89,8 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
         written += _policy_outputs(checked, name, ds[-1], out / name)
     if not curves:
         return written
-    (out / "curves.csv").write_text(curves_csv(curves), encoding="utf-8")
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    _write(out / "curves.csv", curves_csv(curves))
+    _write(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     first_program = checked.experiments[next(iter(docs))].program
     figures.plot_curves(curves, out / "figure.png",
                         reference=reference.curve_for(first_program) if reference else None)
@@ -105,15 +112,15 @@ def _policy_outputs(checked: CheckedProgram, condition: str, doc: dict[str, Any]
     actions = [a.text for a in prog.actions]
     save_policy(folder / "policy.json", policy)
     edges = figures.policy_edges(doc.get("greedy", []))
-    (folder / "policy.txt").write_text(figures.policy_table(policy.get("qtable"), actions), encoding="utf-8")
-    (folder / "policy.dot").write_text(figures.policy_dot(edges, prog.name), encoding="utf-8")
+    _write(folder / "policy.txt", figures.policy_table(policy.get("qtable"), actions))
+    _write(folder / "policy.dot", figures.policy_dot(edges, prog.name))
     figures.plot_policy_graph(edges, folder / "policy.png", f"{prog.name}: greedy policy ({condition})")
     out = [folder / "policy.json", folder / "policy.txt", folder / "policy.dot", folder / "policy.png"]
     proc = _procedural(checked, policy)
     if proc is not None:
         views = {k: proc.view(k) for k in proc.models}
         tree = "\n\n".join(proc.describe(k, views[k]) for k in proc.models)
-        (folder / "tree.txt").write_text(tree + "\n", encoding="utf-8")
+        _write(folder / "tree.txt", tree + "\n")
         figures.plot_trees([(k, v, proc.encoder, labels) for k, (v, labels) in views.items()],
                            folder / "tree.png", f"{prog.name}: procedural policy psi", tree)
         out += [folder / "tree.txt", folder / "tree.png"]

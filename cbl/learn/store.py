@@ -142,8 +142,10 @@ def check_program(policy: dict[str, Any], program: str, file_hash: str | None = 
 
 def write_atomic(path: Path, data: bytes, what: str = "policy file") -> None:
     """Write ``data`` to ``path`` through a temporary file, fsync and rename: all or nothing.
-    ``what`` names the file in an error (``cannot write the policy file: ...``)."""
-    folder = path.parent if str(path.parent) else Path(".")
+    ``what`` names the file in an error (``cannot write the policy file: ...``). A symbolic
+    link is written through: its target gets the data, and the link stays a link."""
+    path = Path(os.path.realpath(path))
+    folder = path.parent
     try:
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
     except OSError as e:
