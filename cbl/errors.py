@@ -134,7 +134,7 @@ def did_you_mean(name: str, known: Sequence[str], n: int = 3) -> str:
 def _source_line(source: str | None, line: int) -> str | None:
     if source is None:
         return None
-    lines = source.splitlines()
+    lines = [x.rstrip("\r") for x in source.split("\n")]  # the parser's lines: not U+2028's
     if 1 <= line <= len(lines):
         return lines[line - 1].replace("\t", " ")
     return None

@@ -136,6 +136,47 @@ def test_fmt(tmp_path, capsys):
     assert "bad.cbl:1:9: error: unexpected '{'; expected a name" in capsys.readouterr().err
 
 
+def test_fmt_write_keeps_each_files_permissions_and_goes_on_past_one_it_cannot_write(tmp_path, capsys):
+    import os
+
+    a, b = tmp_path / "a.cbl", tmp_path / "b.cbl"
+    for f in (a, b):
+        f.write_text("program p{learn qlearning()}\n")
+    a.chmod(0o600)
+    link = tmp_path / "l.cbl"
+    link.symlink_to(b)
+    assert main(["fmt", "--write", str(a), str(link)]) == 0
+    assert a.stat().st_mode & 0o777 == 0o600 and a.read_text().startswith("program p {\n")
+    assert link.is_symlink() and b.read_text().startswith("program p {\n")  # through the link
+    if os.geteuid() == 0:
+        pytest.skip("root writes a read-only file: the rest needs another user")
+    for f in (a, b):
+        f.write_text("program p{learn qlearning()}\n")
+    a.chmod(0o444)
+    assert main(["fmt", "--write", str(a), str(b)]) == 1
+    assert f"{a}: not writable: not reformatted" in capsys.readouterr().err
+    assert a.read_text() == "program p{learn qlearning()}\n" and b.read_text().startswith("program p {\n")
+
+
+def test_a_lone_carriage_return_ends_a_line(tmp_path, capsys):
+    """Old Mac line ends: a comment ends at its CR, and the code after it is code."""
+    f = tmp_path / "cr.cbl"
+    f.write_bytes(b"program p {\r    learn qlearning()  # c\r    limit 3\r}\r")
+    assert main(["check", str(f)]) == 1  # (a program with no actions: the limit was read)
+    err = capsys.readouterr().err
+    assert "cr.cbl:1:9: error:" in err and "program p {" in err
+    assert main(["fmt", str(f)]) == 0
+    assert capsys.readouterr().out == "program p {\n    limit 3\n    learn qlearning()  # c\n}\n"
+
+
+def test_an_errors_line_is_the_parsers_line_whatever_the_comments_hold(tmp_path, capsys):
+    f = tmp_path / "u.cbl"
+    f.write_text("# a \u2028 b \u0085 c\nprogram p {\n    frob\n}\n", encoding="utf-8")
+    assert main(["check", str(f)]) == 1
+    err = capsys.readouterr().err
+    assert "u.cbl:3:5: error:" in err and "\n        frob\n        ^" in err
+
+
 def test_real_entry_point_no_heavy_imports(programs_dir, bad_file):
     code = ("import sys, json; from cbl.cli import main; rc = main(sys.argv[1:]); "
             "heavy = [m for m in ('numpy', 'mujoco', 'rerun', 'sklearn', 'matplotlib') "

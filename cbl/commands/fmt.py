@@ -47,8 +47,29 @@ def run(args: argparse.Namespace) -> int:
                 status = 1
         elif args.write:
             if formatted != text:
-                path.write_text(formatted, encoding="utf-8")
+                if not _rewrite(path, formatted):
+                    status = 1
+                    continue
                 print(f"reformatted {path}")
         else:
             sys.stdout.write(formatted)
     return status
+
+
+def _rewrite(path, text: str) -> bool:
+    """The file replaced by its formatted text, atomically and with its permissions (a full
+    disk leaves it as it was); False, said on stderr, when it cannot be: the other files go on."""
+    import os
+
+    from cbl.errors import CblDataError
+    from cbl.learn.store import write_atomic
+
+    if not os.access(path, os.W_OK):
+        print(f"cbl: error: {path}: not writable: not reformatted", file=sys.stderr)
+        return False
+    try:
+        write_atomic(path, text.encode("utf-8"), "program file")
+    except CblDataError as e:
+        print(f"cbl: {e.render()}", file=sys.stderr)
+        return False
+    return True

@@ -8,6 +8,7 @@ its file's text, so it renders with a caret.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -142,12 +143,15 @@ def _short(p: Path) -> str:
     return p.name
 
 
+_LONE_CR = re.compile(r"\r(?!\n)")
+
+
 def read_source(path: Path, display: str) -> str:
     """A program file's text (UTF-8; a byte-order mark is not text). A byte that is not UTF-8
     is an error at its line and column, shown as the replacement character."""
     raw = path.read_bytes()
     try:
-        return raw.decode("utf-8-sig")
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         start = e.start
         line = raw.count(b"\n", 0, start) + 1
@@ -156,6 +160,9 @@ def read_source(path: Path, display: str) -> str:
         col = len(raw[line_start:start].decode("utf-8", errors="replace")) + 1
         raise ErrorList([CblSyntaxError(f"not UTF-8 text: byte 0x{raw[start]:02x} (a .cbl file is "
                                         "UTF-8)", Span(display, line, col), shown)]) from None
+    # a lone CR (old Mac line ends) ends a line, as CRLF and LF do: else a comment would run on
+    # to the end of the file, taking the code after it
+    return _LONE_CR.sub("\n", text) if "\r" in text else text
 
 
 def _why(e: OSError) -> str:

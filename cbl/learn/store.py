@@ -143,16 +143,21 @@ def check_program(policy: dict[str, Any], program: str, file_hash: str | None = 
 def write_atomic(path: Path, data: bytes, what: str = "policy file") -> None:
     """Write ``data`` to ``path`` through a temporary file, fsync and rename: all or nothing.
     ``what`` names the file in an error (``cannot write the policy file: ...``). A symbolic
-    link is written through: its target gets the data, and the link stays a link."""
-    path = Path(os.path.realpath(path))
+    link is written through: its target gets the data, and the link stays a link. A file
+    replaced keeps its permissions; a new one gets those open() would give it."""
+    shown, path = path, Path(os.path.realpath(path))
     folder = path.parent
     try:
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
+        mode = os.stat(path).st_mode & 0o7777
+    except OSError:
+        mode = _new_file_mode()
+    try:  # (the temporary name is kept short: a long file name must still fit beside it)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name[:64]}.", suffix=".tmp")
     except OSError as e:
-        raise CblDataError(f"{path}: cannot write the {what}: {e.strerror or e}") from None
+        raise CblDataError(f"{shown}: cannot write the {what}: {e.strerror or e}") from None
     try:
-        if hasattr(os, "fchmod"):  # as open() would make it, not mkstemp's 0600
-            os.fchmod(fd, _new_file_mode())
+        if hasattr(os, "fchmod"):  # not mkstemp's 0600
+            os.fchmod(fd, mode)
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
@@ -164,7 +169,7 @@ def write_atomic(path: Path, data: bytes, what: str = "policy file") -> None:
         except OSError:
             pass
         if isinstance(e, OSError):
-            raise CblDataError(f"{path}: cannot write the {what}: {e.strerror or e}") from None
+            raise CblDataError(f"{shown}: cannot write the {what}: {e.strerror or e}") from None
         raise
     _fsync_folder(folder)
 
