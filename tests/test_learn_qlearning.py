@@ -240,3 +240,21 @@ def test_a_learned_policy_judges_the_declared_transition_by_its_values():
     assert pol.judge(t(("A",), ("B",)), None) is True  # toward value
     assert pol.judge(t(("B",), ("A",)), True) is False  # away from it, converged or not
     assert pol.judge(t(("B",), ("B",)), False) is False  # no change
+
+
+def test_with_a_step_cost_the_step_toward_the_less_negative_value_made_it():
+    """reward -0.1 at (_): every value is below 0, and the values still tell the steps apart."""
+    from cbl.learn.declarative import QPolicy
+    from cbl.runtime.results import Transition
+
+    def t(state, nxt, reward=-0.1):
+        return Transition("p", 0, state, 0, "a", (), nxt, reward, 1, 0.0, False, "state")
+
+    q = QTable(1, 1.0, 0.8, 0.0, np.random.default_rng(0))
+    pol = QPolicy(q)
+    q.update(("far",), 0, -0.5, ("far",), True)
+    q.update(("near",), 0, -0.1, ("near",), True)
+    assert (q.value(("far",), 0), q.value(("near",), 0)) == (-0.5, -0.1)
+    assert pol.judge(t(("far",), ("near",)), None) is True
+    assert pol.judge(t(("near",), ("far",)), None) is False
+    assert pol.judge(t(("new",), ("other",)), None) is None  # neither valued yet

@@ -55,12 +55,14 @@ class QPolicy:
         """The declared transition is the one toward value: a step that earned reward, or moved
         to a state the table values higher than the one it left, made it; one that moved to a
         state valued no higher (a reach converging short of contact, contact lost, nothing
-        changed) did not. While the table values neither state, it cannot tell: no opinion."""
+        changed) did not. While the table values neither state (both still 0: nothing earned or
+        paid from them yet), it cannot tell: no opinion. With a step cost the values are below
+        0, and the step toward the less negative one made it."""
         if t.reward > 0.0:
             return True
         before = float(self.table.values(t.state).max())
         after = 0.0 if t.terminal else float(self.table.values(t.next_state).max())
-        if before <= 0.0 and after <= 0.0:
+        if before == 0.0 and after == 0.0:
             return None
         return after > before
 
