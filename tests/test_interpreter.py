@@ -184,3 +184,19 @@ def test_where_tracking_converged_is_remembered_for_the_sampled_saccade():
     before = len(memory)
     ep2 = interp.run_episode("saccade_track", scene="hidden", seed=4)
     assert ep2.goal and len(interp.memory["head"]) > before
+
+
+def test_a_run_that_learns_nothing_adds_nothing_to_the_sample_memory():
+    """--greedy and the greedy runs after learning: no exploration, no learning, and the
+    saccade's memory of where tracking converged is learned data too."""
+    from cbl.lang.load import load_program
+    from cbl.testing.planar import PlanarPlant
+
+    checked = load_program(Path(__file__).parent / "programs" / "planar.cbl")
+    plant = PlanarPlant(checked.robot)
+    learning = Interpreter(checked, plant)
+    assert learning.run_episode("saccade_track", scene="hidden", seed=3).goal
+    kept = [c.copy() for c in learning.memory["head"].configs]
+    greedy = Interpreter(checked, plant, memory=learning.memory, remember=False)
+    assert greedy.run_episode("saccade_track", scene="hidden", seed=4).goal
+    assert [c.tolist() for c in learning.memory["head"].configs] == [c.tolist() for c in kept]

@@ -261,7 +261,7 @@ def interpreter_for(checked: CheckedProgram, plant: Plant, learner: Learner, *,
     binder = (ProceduralBinder(learner.procedural, learning=learning) if learner.procedural
               else CyclingBinder(checked.robot))
     return Interpreter(checked, plant, params=params, policies=policies, binder=binder,
-                       memory=learner.memory, observers=observers)
+                       memory=learner.memory, observers=observers, remember=learning)
 
 
 def episode_seed(plan: Plan, episode: int, stream: int = 0) -> np.random.Generator:

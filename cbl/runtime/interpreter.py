@@ -126,6 +126,7 @@ class Interpreter:
         memory: dict[str, SampleMemory] | None = None,
         observers: Iterable[Observer] = (),
         seed: int = 0,
+        remember: bool = True,
     ):
         self.checked = checked
         self.plant = plant
@@ -133,6 +134,8 @@ class Interpreter:
         self.policies: dict[str, DeclarativePolicy] = dict(policies or {})
         self.binder: Binder = binder or CyclingBinder(checked.robot)
         self.memory: dict[str, SampleMemory] = memory if memory is not None else {}
+        # whether converged tracking adds to the sample memory (not in a run that learns nothing)
+        self.remember = remember
         self.observers = Observers(observers)
         self.rng = np.random.default_rng(seed)
         self.only: frozenset[str] | None = None
@@ -474,6 +477,8 @@ class Interpreter:
     def _remember(self, run: _Run, action: ControllerAction, binding: Binding, preds: list[Predicate]) -> None:
         """A converged controller on an effector that a ``sampled`` potential of this program
         also moves: keep the configuration, as saccade's theta_ref ~ P(theta | q = q0)."""
+        if not self.remember:
+            return
         for p, (s, e), pred in zip(action.primitives, binding, preds):
             if pred.symbol != CONVERGED or self._sampled(p):
                 continue
