@@ -436,3 +436,40 @@ def test_a_corrupt_progress_file_is_one_line_on_resume_and_never_run_on(tmp_path
     p = cbl(*run_args(progress, 3, "--no-record", "--resume"), cwd=tmp_path)
     assert p.wait(timeout=300) == 0, p.stderr.read()
     assert len(records(progress)) == 3
+
+
+class _Stop(Exception):
+    pass
+
+
+def test_a_program_without_psi_resumes_with_the_binding_that_last_succeeded(tmp_path):
+    """Without a procedural model the binding that last succeeded goes first in the next
+    episode: that carries over episodes, so it is saved with the trial and a run stopped
+    between any two episodes goes on exactly as one that was not."""
+    from cbl.lang.checked import StageDef
+    from cbl.lang.load import load_program
+    from cbl.learn.trial import Plan, load_trial, on_plant, run_trial
+    from cbl.plants import make_plant
+
+    checked = load_program(Path(__file__).parents[1] / "programs" / "reach_touch_by_hand.cbl")
+    plan = Plan("reach_touch_by_hand",
+                (StageDef(8, ("small_right", "small_left", "small_front"), ()),), 2, 0, "rtbh")
+    plan = on_plant(plan, checked.robot, "kinematic")
+
+    def run(ck, stop_after=None, resume=False):
+        def on_episode(rec):
+            if stop_after is not None and rec.episode + 1 == stop_after:
+                raise _Stop
+        return run_trial(checked, plan, make_plant("kinematic", checked.robot), checkpoint=ck,
+                         resume=resume, greedy_runs=False, on_episode=on_episode)
+
+    whole = run(tmp_path / "whole.json")
+    assert load_trial(tmp_path / "whole.json")["binder"]["last_success"]  # something to carry
+    for k in (2, 4, 6):
+        ck = tmp_path / f"cut{k}.json"
+        try:
+            run(ck, stop_after=k)
+        except _Stop:
+            pass
+        assert len(load_trial(ck)["records"]) == k
+        assert run(ck, resume=True)["records"] == whole["records"], k

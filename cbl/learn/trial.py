@@ -388,6 +388,8 @@ def run_trial(
             return doc
     interp = interpreter_for(checked, plant, learner, params=params, observers=observers,
                              explore=explore, learning=learning)
+    if resume and records:  # (saved: checked by load_trial)
+        _restore_binder(interp.binder, doc.get("binder"))
     scenes_all = tuple(checked.robot.scenes) if checked.robot else ()
     qpolicies = [p for p in interp.policies.values() if isinstance(p, QPolicy)]
     for episode in range(len(records), plan.episodes):
@@ -405,11 +407,12 @@ def run_trial(
         rec = record_of(ep, stage_index)
         records.append(rec)
         if checkpoint is not None:
-            save_trial(checkpoint, trial_doc(plan, learner, records, done=False))
+            save_trial(checkpoint, trial_doc(plan, learner, records, done=False,
+                                             binder=interp.binder))
         if on_episode is not None:
             on_episode(rec)
     greedy = greedy_runs_of(checked, plan, plant, learner, params=params) if greedy_runs else []
-    doc = trial_doc(plan, learner, records, done=True, greedy=greedy)
+    doc = trial_doc(plan, learner, records, done=True, greedy=greedy, binder=interp.binder)
     if checkpoint is not None:
         save_trial(checkpoint, doc)
     return doc
@@ -519,13 +522,32 @@ def _plant_text(plant: Any) -> str:
 
 
 def trial_doc(plan: Plan, learner: Learner, records: list[EpisodeRecord], *, done: bool,
-              greedy: list[dict[str, Any]] | None = None) -> dict[str, Any]:
-    return {
+              greedy: list[dict[str, Any]] | None = None, binder: Any = None) -> dict[str, Any]:
+    doc = {
         "format": TRIAL_FORMAT, "version": TRIAL_VERSION, "plan": plan_json(plan), "done": done,
         "records": [r.__dict__ for r in records],
         "greedy": greedy or [],
         "policy": learner.to_policy(plan, len(records)),
     }
+    last = getattr(binder, "last_success", None) if isinstance(binder, CyclingBinder) else None
+    if last:  # without psi, the binding that last succeeded goes first: it carries over episodes
+        doc["binder"] = {"last_success": {a: [list(p) for p in b] for a, b in sorted(last.items())}}
+    return doc
+
+
+def _restore_binder(binder: Any, saved: Any) -> None:
+    """A resumed run's binder as the killed run left it (its last successes, without psi)."""
+    if isinstance(binder, CyclingBinder) and saved:
+        binder.last_success = {a: tuple((s, e) for s, e in b)
+                               for a, b in saved["last_success"].items()}
+
+
+def _binder(v: Any, where: str) -> None:
+    """A trial's saved binder state: {"last_success": {ACTION: [[SENSOR, EFFECTOR], ...]}}."""
+    v = jc.obj(v, where)
+    for a, b in jc.obj(jc.key(v, "last_success", where), f"{where}.last_success").items():
+        for i, pair in enumerate(jc.lst(b, f"{where}.last_success.{a}")):
+            jc.strings(pair, f"{where}.last_success.{a}[{i}]", 2)
 
 
 def save_trial(path: Path, doc: dict[str, Any]) -> None:
@@ -569,6 +591,8 @@ def load_trial(path: Path) -> dict[str, Any]:
     for i, r in enumerate(records):
         stage = int(np.searchsorted(ends, i, side="right"))
         _record(r, i, stage, stages[stage][1], f"{where}: records[{i}]")
+    if "binder" in doc:
+        _binder(doc["binder"], f"{where}: binder")
     for i, g in enumerate(jc.lst(doc.get("greedy", []), f"{where}: greedy")):
         g = jc.obj(g, f"{where}: greedy[{i}]")
         jc.string(jc.key(g, "scene", f"{where}: greedy[{i}]"), f"{where}: greedy[{i}].scene")
