@@ -166,3 +166,26 @@ def test_comments_anywhere_are_kept_and_stable(spec_text, data):
     assert format_module(parse(once)) == once
     assert parse(once) == parse(text)
     assert [c.text for c in parse(once).comments] == [c.text for c in parse(text).comments]
+
+
+def test_a_comment_inside_a_construct_formatted_on_one_line_stays_with_it():
+    """A potential's arguments, a state list, a composition, a rule, a scenes list written
+    over several lines, and an empty block: each becomes one line, and its comments end it
+    (before, they went to the next declaration or clause)."""
+    src = ("potential reach : x -> theta = quadratic(  # opening\n"
+           "    reference = 2.0)   # the two\n"
+           "potential touch : f -> theta = quadratic()\n\n"
+           "program p {\n    # nothing yet\n}\n\n"
+           "program q {\n    actions {\n        touch(f, hand)\n            <| reach(x, arm)  # higher\n"
+           "        reach(x, arm)\n    }\n    state (\n        reach,  # first\n        touch\n    )\n"
+           "    policy {\n        (X, X)\n            => reach  # split rule\n    }\n}\n\n"
+           "experiment e {\n    program q\n    stage 3 episodes {\n        scenes a,\n"
+           "               b  # second line\n    }\n}\n")
+    out = format_module(parse(src))
+    lines = out.splitlines()
+    assert lines[0] == "potential reach : x -> theta = quadratic(reference = 2.0)  # opening # the two"
+    assert "program p {}  # nothing yet" in lines
+    for line in ("touch(f, hand) <| reach(x, arm)  # higher", "state (reach, touch)  # first",
+                 "(X, X) => reach  # split rule", "scenes a, b  # second line"):
+        assert any(x.strip() == line for x in lines), line
+    assert format_module(parse(out)) == out

@@ -6,7 +6,9 @@ consecutive potentials aligned in columns, a blank line between groups of declar
 
 Comments are anchored by source line: a comment that follows code on its line stays at the end
 of the output line that came from that source line; a comment on its own line goes right before
-the output line of the next construct in the source.
+the output line of the next construct in the source. A comment within a construct written over
+several source lines and formatted on one (a potential's arguments, a ``state`` list, a rule, a
+composition, an empty block) ends that one line: it stays with what it was written in.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ class _Line:
     text: str
     closing: bool = False  # a '}' line: own-line comments before it belong inside the block
     comment: str | None = None  # an end-of-line comment, without its '#'
+    end: int | None = None  # the last source line of a construct written on this one line
 
 
 def format_module(module: ast.Module) -> str:
@@ -152,13 +155,13 @@ def _potential_lines(run: tuple[ast.PotentialDecl, ...]) -> list[_Line]:
     types_w = max(len(t) for t in types)
     return [_Line(_key(p.span), 0,
                   f"potential {p.name.text.ljust(name_w)} : {t.ljust(types_w)} = "
-                  f"{p.kind.text}({format_args(p.args)})")
+                  f"{p.kind.text}({format_args(p.args)})", end=_end(p.span))
             for p, t in zip(run, types)]
 
 
 def _block(head: str, key, end, depth: int, body: list[_Line]) -> list[_Line]:
     if not body:
-        return [_Line(key, depth, head + " {}")]
+        return [_Line(key, depth, head + " {}", end=end)]
     return [_Line(key, depth, head + " {"), *body, _Line(end, depth, "}", closing=True)]
 
 
@@ -175,26 +178,30 @@ def _program_lines(d: ast.ProgramDecl) -> list[_Line]:
     if d.actions:
         s = spans.get("actions")
         body += _block("actions", _key(s), _end(s), 1,
-                       [_Line(_key(a.span), 2, format_action(a)) for a in d.actions])
+                       [_Line(_key(a.span), 2, format_action(a), end=_end(a.span))
+                        for a in d.actions])
     if d.state:
         s = spans.get("state") or d.state[0].span
-        body.append(_Line(_key(s), 1, "state (" + ", ".join(n.text for n in d.state) + ")"))
+        body.append(_Line(_key(s), 1, "state (" + ", ".join(n.text for n in d.state) + ")",
+                          end=_end(s)))
     if d.policy is not None:
         s = spans.get("policy")
         rules = [_Line(_key(r.span), 2, f"{format_pattern(r.pattern)} => "
-                                        f"{format_action(r.action)}") for r in d.policy]
+                                        f"{format_action(r.action)}", end=_end(r.span))
+                 for r in d.policy]
         body += _block("policy", _key(s), _end(s), 1, rules)
     for r in d.rewards:
         body.append(_Line(_key(r.span), 1, f"reward {format_number(r.value.value, True)} at "
-                                           f"{format_pattern(r.pattern)}"))
+                                           f"{format_pattern(r.pattern)}", end=_end(r.span)))
     for g in d.goals:
-        body.append(_Line(_key(g.span), 1, f"goal {format_pattern(g)}"))
+        body.append(_Line(_key(g.span), 1, f"goal {format_pattern(g)}", end=_end(g.span)))
     if d.limit is not None:
         body.append(_Line(_key(d.limit.span), 1, f"limit {format_number(d.limit.value, True)}"))
     for word, spec in (("learn", d.learn), ("procedural", d.procedural)):
         if spec is not None:
             body.append(_Line(_key(spec.span), 1,
-                              f"{word} {spec.kind.text}({format_args(spec.args)})"))
+                              f"{word} {spec.kind.text}({format_args(spec.args)})",
+                              end=_end(spec.span)))
     return _block(f"program {d.name.text}", _key(d.span), _end(d.span), 0, body)
 
 
@@ -209,7 +216,8 @@ def _experiment_lines(d: ast.ExperimentDecl) -> list[_Line]:
         for word, names in (("scenes", st.scenes), ("only", st.only)):
             if names:
                 inner.append(_Line(_key(names[0].span), 2,
-                                   f"{word} " + ", ".join(n.text for n in names)))
+                                   f"{word} " + ", ".join(n.text for n in names),
+                                   end=_end(names[-1].span)))
         head = f"stage {format_number(st.episodes.value, True)} episodes"
         body += _block(head, _key(st.span), _end(st.span), 1, inner)
     return _block(f"experiment {d.name.text}", _key(d.span), _end(d.span), 0, body)
@@ -230,10 +238,16 @@ def _place_comments(lines: list[_Line], comments: tuple[ast.Comment, ...]) -> li
     for i, ln in enumerate(lines):
         if ln.key is not None:
             first_with_key.setdefault(ln.key, i)
+    spanning = [(ln.key, ln.end, i) for i, ln in enumerate(lines)
+                if ln.key is not None and ln.end is not None and ln.end > ln.key]
     for c in comments:
         line = c.span.line
         if line in last_with_key:
             trailing.setdefault(last_with_key[line], []).append(c.text)
+            continue
+        within = [i for key, end, i in spanning if key < line <= end]
+        if within:  # inside a construct now written on one line: at that line's end
+            trailing.setdefault(within[-1], []).append(c.text)
             continue
         nxt = next((k for k in keys if k > line), None)
         if nxt is None:
