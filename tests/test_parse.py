@@ -139,6 +139,13 @@ def test_expected_names_only_what_can_come_next():
     assert "expected a clause" in e.message and "'}'" in e.message
 
 
+def test_a_hexadecimal_literal_is_said_to_be_no_number():
+    (e,) = syntax_errors("program p {\n    limit 0x10\n}")
+    assert "'0x10' is not a number: numbers are decimal" in e.message
+    (e,) = syntax_errors("program p {\n    limit 16 frob\n}")
+    assert "is not a number" not in e.message
+
+
 def test_spaced_call_is_explained():
     (e,) = syntax_errors("program p { actions { reach (x, arm) } }")
     assert "'reach' is followed by a space" in e.message and "reach(...)" in e.message

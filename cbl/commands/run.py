@@ -143,7 +143,9 @@ def run(args: argparse.Namespace) -> int:
     print(f"progress: {progress}")
     if recorder is not None:
         where = recorder.target if recorder.kind != "file" else str(Path(recorder.target).resolve())
-        print(f"recording: {where}" + (f"  (open it with: cbl view {recorder.target})"
+        import shlex
+
+        print(f"recording: {where}" + (f"  (open it with: cbl view {shlex.quote(recorder.target)})"
                                         if recorder.kind == "file" else "")
               + (f"; episodes {first} on (the episodes before are in the earlier recording)"
                  if first else ""))

@@ -122,11 +122,29 @@ def _convert(e: UnexpectedInput, text: str, path: str, pos: int) -> CblSyntaxErr
         span = Span(path, tok.line, tok.column, tok.end_line or tok.line,
                     tok.end_column or tok.column + 1)
     message = f"unexpected {_token_words(tok)}; expected {_expected_words(e)}"
+    radix = _radix_literal(text, pos)
+    if radix:
+        message += f" ('{radix}' is not a number: numbers are decimal, as 16 or 1.5e-3)"
     if str(tok) == "as" and tok.type != "NAME":
         message += " ('as' names a primitive controller, as in reach(x_sat, arm_left) as reach_l)"
     elif tok.type != "$END" and str(tok) in KEYWORDS and "NAME" in _expected(e):
         message += f" ('{tok}' is a keyword and cannot be a name)"
     return CblSyntaxError(message, span, text)
+
+
+_RADIX = re.compile(r"(?<![\w.])0[xXbBoO][0-9A-Fa-f_]+")
+
+
+def _radix_literal(text: str, pos: int) -> str | None:
+    """A hexadecimal, binary or octal literal on the error's line, at or before the error:
+    the lexer reads ``0x10`` as the number 0 and the name ``x10``."""
+    start = text.rfind("\n", 0, pos) + 1
+    end = text.find("\n", pos)
+    line = text[start: len(text) if end < 0 else end]
+    for m in _RADIX.finditer(line):
+        if start + m.start() <= pos:
+            return m.group(0)
+    return None
 
 
 def _spaced_call_hint(text: str, pos: int, path: str) -> CblSyntaxError | None:
