@@ -51,7 +51,8 @@ def test_brackets_nested_past_reading_are_an_error_not_a_crash(tmp_path, capsys)
                  + " } state (reach) policy { (_) => reach } }\n")
     for command in ("check", "fmt"):
         assert main([command, str(f)]) == 1
-        assert f"{f}:1:1: error: brackets nested too deeply to read" in capsys.readouterr().err
+        err = capsys.readouterr().err  # on the line of the nesting, at its deepest bracket
+        assert f"{f}:3:" in err and "error: brackets nested too deeply to read" in err
 
 
 def test_a_file_that_ends_too_soon_shows_its_last_line_and_a_caret_after_it(tmp_path, capsys):

@@ -22,6 +22,23 @@ _ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\"}
 _ESCAPE = re.compile(r"\\(.)")
 
 
+def _deepest(text: str) -> tuple[int, int]:
+    """Line and column of the first bracket that opens the deepest nesting (comments and
+    strings are no brackets)."""
+    code = _COMMENT_OR_STRING.sub(lambda m: " " * len(m.group(0)), text)
+    depth = best = 0
+    at = 0
+    for i, ch in enumerate(code):
+        if ch in "([{":
+            depth += 1
+            if depth > best:
+                best, at = depth, i
+        elif ch in ")]}":
+            depth = max(0, depth - 1)
+    line = text.count("\n", 0, at) + 1
+    return line, at - (text.rfind("\n", 0, at) + 1) + 1
+
+
 def parse(text: str, path: str = "<string>") -> ast.Module:
     """Parse one file's text. Raises :class:`ErrorList` of :class:`CblSyntaxError`."""
     tree = parse_tree(text, path)
@@ -29,7 +46,8 @@ def parse(text: str, path: str = "<string>") -> ast.Module:
     try:
         decls = builder.transform(tree)
     except RecursionError:
-        raise ErrorList([CblSyntaxError("brackets nested too deeply to read", Span(path, 1, 1),
+        line, col = _deepest(text)
+        raise ErrorList([CblSyntaxError("brackets nested too deeply to read", Span(path, line, col),
                                         text)]) from None
     except VisitError as e:  # a bug in a transformer method, never the user's input
         raise CblSyntaxError(f"internal parser error: {e.orig_exc}") from e
