@@ -308,7 +308,7 @@ def test_a_commit_keeps_the_command_within_the_band_the_speed_and_the_limits(pla
     def check(q01, cmd01, dq):
         span = m.upper - m.lower
         q = m.lower - 0.1 * span + 1.2 * span * q01  # a pushed joint may pass its limit
-        cmd = m.lower + span * cmd01
+        cmd = np.clip(m.lower + span * cmd01, m.lower, m.upper)  # (lower + span may round past)
         d.qpos[m.qadr] = q
         c.q[:] = cmd
         c.pending[:] = dq
@@ -317,6 +317,16 @@ def test_a_commit_keeps_the_command_within_the_band_the_speed_and_the_limits(pla
                        np.minimum(q - m.band, cmd), np.maximum(q + m.band, cmd))
         want = np.clip(want, m.lower, m.upper)
         assert np.array_equal(c.q, want)
+        # and what the rule is for, each on its own: never faster than the speed, never
+        # against the request, never past a limit, never further from q than band or than it was
+        moved = c.q - cmd
+        assert np.all(np.abs(moved) <= c.step + 1e-12)
+        assert np.all(moved * dq >= 0.0)
+        assert np.all((m.lower <= c.q) & (c.q <= m.upper))
+        assert np.all(np.abs(c.q - q) <= np.maximum(m.band, np.abs(cmd - q)) + 1e-12)
+        free = (np.abs(cmd + np.clip(dq, -c.step, c.step) - q) <= m.band) & \
+            (m.lower + c.step <= cmd) & (cmd <= m.upper - c.step)
+        assert np.allclose(moved[free], np.clip(dq, -c.step, c.step)[free], rtol=0, atol=1e-12)
         assert not c.pending.any()
         assert np.array_equal(d.ctrl[m.servo], c.q[m.servo_motor])
 
