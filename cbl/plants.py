@@ -17,6 +17,18 @@ from cbl.runtime.params import RunParams
 from cbl.runtime.plant import Plant
 
 PLANTS = ("mujoco", "kinematic", "planar")
+# each plant's rates when none is given (MujocoPlant's, cbl.sim.plant): a plan names a rate only
+# when it is another, so that a rate written out at its default is the default run
+DEFAULT_RATES: dict[str, dict[str, float]] = {"mujoco": {"physics_hz": 500.0, "control_hz": 100.0}}
+
+
+def plain_plant(plant: dict[str, Any]) -> dict[str, Any]:
+    """A plan's plant (``{"kind": ..., options}``) without the options at their defaults (a
+    plan saved before they were left out named ``physics_hz: 500.0``)."""
+    defaults = DEFAULT_RATES.get(plant.get("kind"), {}) if isinstance(plant, dict) else {}
+    if not defaults:
+        return plant
+    return {k: v for k, v in plant.items() if not (k in defaults and v == defaults[k])}
 
 
 def make_plant(kind: str, robot: Robot, **options: Any) -> Plant:
@@ -50,7 +62,9 @@ def rate_options(kind: str, physics_hz: float | None = None,
         flag = given[0][0]
         raise CblUsageError(f"--{flag} is MuJoCo's {flag.split('-')[0]} rate; --plant {kind} has none")
     from cbl.errors import CblPlantError
-    from cbl.sim.plant import CONTROL_HZ, PHYSICS_HZ, substeps
+    from cbl.sim.plant import substeps
+
+    PHYSICS_HZ, CONTROL_HZ = DEFAULT_RATES["mujoco"]["physics_hz"], DEFAULT_RATES["mujoco"]["control_hz"]
 
     try:
         substeps(PHYSICS_HZ if physics_hz is None else physics_hz,

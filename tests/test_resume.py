@@ -473,3 +473,22 @@ def test_a_program_without_psi_resumes_with_the_binding_that_last_succeeded(tmp_
             pass
         assert len(load_trial(ck)["records"]) == k
         assert run(ck, resume=True)["records"] == whole["records"], k
+
+
+def test_a_plan_saved_naming_the_default_rate_resumes_the_default_run(tmp_path):
+    """Before session 18 `--physics-hz 500` was written into the plan; now a rate at its default
+    is left out. Such a saved plan still resumes, with the flag or without it; another rate is
+    still another plant."""
+    import pytest
+
+    from cbl.errors import CblDataError
+    from cbl.learn.trial import _check_resumable, plan_json
+
+    _, plan = _planar_plan(())
+    base = plan_json(plan)
+    saved = dict(base, plant={"kind": "mujoco", "physics_hz": 500.0})
+    _check_resumable(tmp_path / "p.json", saved, dict(base, plant={"kind": "mujoco"}))
+    _check_resumable(tmp_path / "p.json", dict(base, plant={"kind": "mujoco"}), saved)
+    with pytest.raises(CblDataError, match="another plant"):
+        _check_resumable(tmp_path / "p.json", dict(base, plant={"kind": "mujoco", "physics_hz": 200.0}),
+                         dict(base, plant={"kind": "mujoco"}))

@@ -295,6 +295,11 @@ def _check_resumable(checkpoint: Path, saved: dict[str, Any], wanted: dict[str, 
     plans named their run parameters, their plant, the imports' or the robot's hash or (cbl
     run's) the file's hash, or a caller that names no plant, is not compared on what it lacks."""
     saved, wanted = dict(saved), dict(wanted)
+    from cbl.plants import plain_plant
+
+    for plan in (saved, wanted):  # a rate at its default is no option (older plans named it)
+        if isinstance(plan.get("plant"), dict):
+            plan["plant"] = plain_plant(plan["plant"])
     if "params" not in saved:
         wanted.pop("params", None)
     elif not isinstance(saved["params"], dict):

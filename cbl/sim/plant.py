@@ -27,14 +27,15 @@ from cbl.sim.binding import Binding, bind
 from cbl.tables import Tables
 from cbl.sim.health import Health
 from cbl.sim.model import load_model
+from cbl.plants import DEFAULT_RATES
 from cbl.sim.motors import Commands
 from cbl.sim.objectmodel import ObjectModel
 from cbl.sim.scenes import Presentation, draw, place, position_at
 from cbl.sim.vision import Blob, Percept, Stereo
 
 
-PHYSICS_HZ = 500.0  # MuJoCo's default rate here
-CONTROL_HZ = 100.0  # the control ticks' rate (cbl learn never changes it)
+PHYSICS_HZ = DEFAULT_RATES["mujoco"]["physics_hz"]  # MuJoCo's default rate here (500 Hz)
+CONTROL_HZ = DEFAULT_RATES["mujoco"]["control_hz"]  # the control ticks' rate (100 Hz)
 _NO_SENSORS = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
 
