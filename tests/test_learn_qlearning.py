@@ -247,8 +247,8 @@ def test_with_a_step_cost_the_step_toward_the_less_negative_value_made_it():
     from cbl.learn.declarative import QPolicy
     from cbl.runtime.results import Transition
 
-    def t(state, nxt, reward=-0.1):
-        return Transition("p", 0, state, 0, "a", (), nxt, reward, 1, 0.0, False, "state")
+    def t(state, nxt, reward=-0.1, terminal=False, reason="state"):
+        return Transition("p", 0, state, 0, "a", (), nxt, reward, 1, 0.0, terminal, reason)
 
     q = QTable(1, 1.0, 0.8, 0.0, np.random.default_rng(0))
     pol = QPolicy(q)
@@ -258,3 +258,6 @@ def test_with_a_step_cost_the_step_toward_the_less_negative_value_made_it():
     assert pol.judge(t(("far",), ("near",)), None) is True
     assert pol.judge(t(("near",), ("far",)), None) is False
     assert pol.judge(t(("new",), ("other",)), None) is None  # neither valued yet
+    assert pol.judge(t(("near",), ("new",)), None) is None  # 0 is not valued yet, not better
+    assert pol.judge(t(("near",), ("end",), terminal=True, reason="plant"), None) is False  # fell
+    assert pol.judge(t(("near",), ("goal",), reward=0.9, terminal=True), None) is True

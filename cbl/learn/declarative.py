@@ -55,14 +55,19 @@ class QPolicy:
         """The declared transition is the one toward value: a step that earned reward, or moved
         to a state the table values higher than the one it left, made it; one that moved to a
         state valued no higher (a reach converging short of contact, contact lost, nothing
-        changed) did not. While the table values neither state (both still 0: nothing earned or
-        paid from them yet), it cannot tell: no opinion. With a step cost the values are below
-        0, and the step toward the less negative one made it."""
+        changed) did not; nor did one the plant ended (the ball fell). While the table values
+        neither state (both still 0: nothing earned or paid from them yet), it cannot tell: no
+        opinion. With a step cost the values are below 0 and the step toward the less negative
+        one made it; there a 0 is a state not valued yet, not a better one: no opinion."""
         if t.reward > 0.0:
             return True
         before = float(self.table.values(t.state).max())
+        if t.terminal and t.reason == "plant":  # the episode ended short of the goal
+            return None if before == 0.0 else False
         after = 0.0 if t.terminal else float(self.table.values(t.next_state).max())
         if before == 0.0 and after == 0.0:
+            return None
+        if (before < 0.0 or after < 0.0) and (before == 0.0 or after == 0.0):
             return None
         return after > before
 
