@@ -3,6 +3,8 @@ interpreter (cbl.control, cbl.runtime)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -457,3 +459,35 @@ def test_a_binding_that_earned_a_reward_before_a_restore_is_recorded_as_a_succes
     assert ep.restores == ("the ball fell out of play",)
     composite = [(b[1][1], ok) for text, _, b, ok in binder.outcomes if "<|" in text]
     assert composite and composite[0] == ("arm_left", True), binder.outcomes
+
+
+def test_a_lost_reference_counts_once_until_it_is_had_again(monkeypatch):
+    """Cycle-through fails a binding at its third loss of a reference it had. A step that began
+    and ended without the reference (the ball still out of view) is no new loss: two losses of
+    one binding are never counted on consecutive steps (before, 7 bindings in 80 concurrent
+    episodes were failed by such counts, some of them the hand the paper's rule picks)."""
+    from cbl.lang.load import load_program
+    from cbl.learn import trial as T
+    from cbl.plants import make_plant, run_params
+    from cbl.runtime import interpreter as I
+
+    checked = load_program(Path(__file__).parents[1] / "programs" / "experiments.cbl")
+    counted: dict[tuple, list[int]] = {}
+    original = I.Interpreter._fail_using
+
+    def watched(self, failed, *, losses=0):
+        if losses:
+            for cyc in self._cycles.values():
+                if (cyc.current is not None and cyc.current not in cyc.failed
+                        and I._keys(cyc.action, cyc.current) & failed):
+                    key = (self._episode, cyc.action.text, cyc.current)
+                    counted.setdefault(key, []).append(len(self._transitions))
+        return original(self, failed, losses=losses)
+
+    monkeypatch.setattr(I.Interpreter, "_fail_using", watched)
+    plan = T.plan_of(checked.experiments["concurrent"], seed=0, trial=0, episodes=40)
+    T.run_trial(checked, plan, make_plant("kinematic", checked.robot),
+                params=run_params("kinematic", checked.robot), greedy_runs=False)
+    assert counted, "no loss of a reference in 40 episodes: the test shows nothing"
+    again = [(k, v) for k, v in counted.items() if any(b == a + 1 for a, b in zip(v, v[1:]))]
+    assert not again, again[:3]
