@@ -74,13 +74,18 @@ def _evaluate(job: tuple[str, str, int, str, str, int]) -> tuple[str, int, str, 
     return cond, trial, scene, out
 
 
-def _reported_trials(run: Path, cond: str) -> int | None:
-    """How many trials of ``cond`` the folder's summary.json reports (None: no summary says)."""
+def _reported_trials(run: Path, cond: str) -> list[int] | None:
+    """The trials of ``cond`` the folder's summary.json reports (``trial_numbers``; a summary
+    from before session 18 gives only their count, trials 0..N-1); None: no summary says."""
     try:
-        n = json.loads((run / "summary.json").read_text(encoding="utf-8"))[cond]["trials"]
-    except (OSError, ValueError, KeyError, TypeError):
+        s = json.loads((run / "summary.json").read_text(encoding="utf-8"))[cond]
+        numbers = s.get("trial_numbers")
+        if isinstance(numbers, list) and all(isinstance(t, int) for t in numbers):
+            return numbers
+        n = s["trials"]
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return None
-    return n if isinstance(n, int) and not isinstance(n, bool) and n > 0 else None
+    return list(range(n)) if isinstance(n, int) and not isinstance(n, bool) and n > 0 else None
 
 
 def _trials(ap: argparse.ArgumentParser, run: Path, conditions: list[str]) -> dict[str, list[dict[str, Any]]]:
@@ -91,8 +96,8 @@ def _trials(ap: argparse.ArgumentParser, run: Path, conditions: list[str]) -> di
     for cond in conditions:
         files = sorted((run / "trials" / cond).glob("trial-*.json"))
         ran = _reported_trials(run, cond)
-        if ran is not None:  # an earlier run's trials beyond this report's are not candidates
-            files = [f for f in files if f.name in {f"trial-{t:03d}.json" for t in range(ran)}]
+        if ran is not None:  # an earlier run's trials that this report is not of are not candidates
+            files = [f for f in files if f.name in {f"trial-{t:03d}.json" for t in ran}]
         if not files:
             ap.error(f"{run}: no trials/{cond}/trial-*.json (a `cbl learn --out` folder)")
         try:

@@ -14,10 +14,11 @@ def output_problem(path: Path) -> str | None:
         return "is a folder, not a file"
     if path.exists() and not os.access(path, os.W_OK):
         return "is not writable (it is not replaced)"
-    if not path.parent.is_dir():
-        return f"folder '{path.parent}' does not exist"
-    if not os.access(path.parent, os.W_OK):
-        return f"folder '{path.parent}' is not writable"
+    where = Path(os.path.realpath(path)).parent if path.is_symlink() else path.parent
+    if not where.is_dir():  # (a link's file is written where the link points)
+        return f"folder '{where}' does not exist"
+    if not os.access(where, os.W_OK):
+        return f"folder '{where}' is not writable"
     return None
 
 

@@ -23,6 +23,7 @@ def test_learn_writes_curves_summary_figures_and_policy(tmp_path):
     assert lines[0] == "condition,episode,mean,spread,trials" and len(lines) == 1 + 10
     s = json.loads((o / "summary.json").read_text())["planar_staged"]
     assert s["trials"] == 2 and s["episodes"] == 10 and s["after_switch"][0]["switch"] == 6
+    assert s["trial_numbers"] == [0, 1]
     assert s["plant"] == {"kind": "planar"}  # what the trials ran on
     greedy = s["greedy"]["scenes"]  # each trial's greedy runs after learning
     assert greedy and all(v["runs"] == 2 for v in greedy.values()) and 0 <= s["greedy"]["mean"]

@@ -178,7 +178,8 @@ def _check_files(args, checked, progress: Path) -> None:
     for flag, kind, ours in (("--save-policy", "a CBL policy", _is_policy),
                              ("--summary", "a cbl run summary", _is_summary)):
         path = named.get(flag)
-        if path is not None and path.is_file() and not ours(path):
+        # (an empty file, as mktemp makes, holds nothing to lose)
+        if path is not None and path.is_file() and path.stat().st_size > 0 and not ours(path):
             raise CblUsageError(f"{flag} {path} holds something other than {kind}: it is not "
                                 "replaced (remove it, or name another file)")
 

@@ -15,9 +15,7 @@ from lark.exceptions import LarkError, VisitError
 
 from cbl.errors import CblError, CblSyntaxError, ErrorList, Span
 from cbl.lang import ast
-from cbl.lang.syntax import parse_tree
-
-_COMMENT_OR_STRING = re.compile(r'"(?:[^"\\\n]|\\.)*"|#[^\n]*')
+from cbl.lang.syntax import COMMENT_OR_STRING as _COMMENT_OR_STRING, parse_tree
 _ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\"}
 _ESCAPE = re.compile(r"\\(.)")
 

@@ -132,6 +132,7 @@ def _convert(e: UnexpectedInput, text: str, path: str, pos: int) -> CblSyntaxErr
     return CblSyntaxError(message, span, text)
 
 
+COMMENT_OR_STRING = re.compile(r'"(?:[^"\\\n]|\\.)*"|#[^\n]*')  # (neither is code)
 _RADIX = re.compile(r"(?<![\w.])0[xXbBoO][0-9A-Fa-f_]+")
 
 
@@ -141,6 +142,7 @@ def _radix_literal(text: str, pos: int) -> str | None:
     start = text.rfind("\n", 0, pos) + 1
     end = text.find("\n", pos)
     line = text[start: len(text) if end < 0 else end]
+    line = COMMENT_OR_STRING.sub(lambda m: " " * len(m.group(0)), line)
     for m in _RADIX.finditer(line):
         if start + m.start() <= pos:
             return m.group(0)

@@ -81,6 +81,7 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
         curves.append(c)
         summary[name] = summary_of(c)
         summary[name]["program"] = prog.name
+        summary[name]["trial_numbers"] = [d["plan"]["trial"] for d in ds]  # the trials reported
         plants = {json.dumps(d["plan"].get("plant"), sort_keys=True) for d in ds}
         if len(plants) == 1 and ds[0]["plan"].get("plant"):  # (older trial files name none)
             summary[name]["plant"] = ds[0]["plan"]["plant"]
