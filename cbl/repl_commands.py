@@ -131,13 +131,23 @@ def _record(repl: "Repl", t: Typed) -> None:
     repl.say(f"recording the next runs to {target}")
 
 
+def _nearest_command(name: str) -> str:
+    """'; did you mean :quit?' for a mistyped command, matched without the colon (which every
+    name shares) and shown with it."""
+    import difflib
+
+    close = difflib.get_close_matches(name.lstrip(":"), [c[1:] for c in COMMANDS], n=3, cutoff=0.5)
+    if close:
+        return "; did you mean " + ", ".join(":" + c for c in close) + "?"
+    return did_you_mean(name, list(COMMANDS))
+
+
 def _help(repl: "Repl", t: Typed) -> None:
     if t.arg:
         name = ":" + t.arg.lstrip(":")
         cmd = COMMANDS.get(ALIASES.get(name, name))
         if cmd is None:
-            raise CblUsageError(f"no command {name}{did_you_mean(name, list(COMMANDS))}; "
-                                ":help lists them")
+            raise CblUsageError(f"no command {name}{_nearest_command(name)}; :help lists them")
         also = [a for a, c in ALIASES.items() if COMMANDS[c] is cmd]
         repl.say(f"{cmd.usage}\n    {cmd.doc}" + (f"\n    (also {', '.join(also)})" if also else ""))
         return
@@ -172,7 +182,7 @@ ALIASES = {":q": ":quit", ":exit": ":quit", ":h": ":help", ":?": ":help"}
 def find(name: str) -> Command:
     cmd = COMMANDS.get(ALIASES.get(name, name))
     if cmd is None:
-        raise CblUsageError(f"unknown command {name}{did_you_mean(name, list(COMMANDS))}; "
+        raise CblUsageError(f"unknown command {name}{_nearest_command(name)}; "
                             ":help lists them")
     return cmd
 

@@ -226,3 +226,4 @@ def test_a_link_given_as_an_output_stays_a_link_and_its_target_is_written(tmp_pa
               "--episodes", "1", "--no-record", "--save-policy", "p.json", cwd=tmp_path)
     assert out.returncode == 0, out.stderr
     assert link.is_symlink() and json.loads((tmp_path / "real" / "p.json").read_text())["format"] == "cbl-policy"
+

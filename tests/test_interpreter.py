@@ -200,3 +200,19 @@ def test_a_run_that_learns_nothing_adds_nothing_to_the_sample_memory():
     greedy = Interpreter(checked, plant, memory=learning.memory, remember=False)
     assert greedy.run_episode("saccade_track", scene="hidden", seed=4).goal
     assert [c.tolist() for c in learning.memory["head"].configs] == [c.tolist() for c in kept]
+
+
+def test_a_sample_memory_of_another_size_is_one_error_naming_its_effector():
+    """A policy's references.head learned on another robot or plant: said where the memory is
+    first used, naming the effector and the policy's key, not deep in a draw."""
+    from cbl.control.sampled import SampleMemory
+    from cbl.errors import CblDataError
+    from cbl.lang.load import load_program
+    from cbl.testing.planar import PlanarPlant
+
+    checked = load_program(Path(__file__).parent / "programs" / "planar.cbl")
+    plant = PlanarPlant(checked.robot)
+    interp = Interpreter(checked, plant, memory={"head": SampleMemory(configs=[[0.1, 0.2, 0.3]])})
+    with pytest.raises(CblDataError, match=r"the sample memory of head \(a policy's references.head\) "
+                                           r"holds configurations of 3 values; head has 2"):
+        interp.run_episode("saccade_track", scene="hidden", seed=3)

@@ -152,7 +152,8 @@ def write_atomic(path: Path, data: bytes, what: str = "policy file") -> None:
     except OSError:
         mode = _new_file_mode()
     try:  # (the temporary name is kept short: a long file name must still fit beside it)
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name[:64]}.", suffix=".tmp")
+        short = path.name.encode("utf-8")[:64].decode("utf-8", errors="ignore")  # bytes, not chars
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{short}.", suffix=".tmp")
     except OSError as e:
         raise CblDataError(f"{shown}: cannot write the {what}: {e.strerror or e}") from None
     try:

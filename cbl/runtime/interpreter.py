@@ -18,7 +18,7 @@ import numpy as np
 from cbl.control.compose import Composite
 from cbl.control.primitive import Primitive
 from cbl.control.sampled import SampleMemory
-from cbl.errors import CblRuntimeError
+from cbl.errors import CblDataError, CblRuntimeError
 from cbl.lang.checked import (
     CheckedProgram,
     ControllerAction,
@@ -442,7 +442,13 @@ class Interpreter:
         if prim is None:
             memory = None
             if self._sampled(p):
-                memory = self.memory.setdefault(effector, SampleMemory())
+                memory = self.memory.setdefault(effector, SampleMemory(effector=effector))
+                n = len(self.plant.motor_indices(effector))
+                if memory.dim is not None and memory.dim != n:
+                    raise CblDataError(
+                        f"the sample memory of {effector} (a policy's references.{effector}) holds "
+                        f"configurations of {memory.dim} values; {effector} has {n} motor "
+                        "variables here (a policy learned on another robot or plant?)")
             pot = self.checked.potentials[p.potential]
             prim = Primitive(pot, sensor, effector, self.plant, memory=memory, rng=self.rng)
             self._primitives[key] = prim
