@@ -235,6 +235,18 @@ class _Reader(Tables):
             raise self.fail(key, f"'{name}' is not an identifier")
         return name
 
+    def _known(self, v: Mapping[str, Any], k: str, keys: tuple[str, ...],
+               plant_tables: bool = False) -> None:
+        """Every key of table ``k`` is one of ``keys`` (or, with ``plant_tables``, a plant's
+        table of its own, ``mujoco = {...}``): a misspelt ``velocity`` would be a still scene."""
+        from cbl.errors import did_you_mean
+
+        for key, value in v.items():
+            if key in keys or (plant_tables and isinstance(value, dict)):
+                continue
+            raise self.fail(f"{k}.{key}", "unknown key" + did_you_mean(key, list(keys))
+                            + (" (or a plant's table, as mujoco = {...})" if plant_tables else ""))
+
     def robot(self, raw: Mapping[str, Any], d: Path) -> Robot:
         name = self.ident(self.string(raw, "name", "name"), "name")
         types = {}
@@ -242,6 +254,7 @@ class _Reader(Tables):
             k = f"types.{self.ident(t, 'types')}"
             if not isinstance(v, dict):
                 raise self.fail(k, "must be a table")
+            self._known(v, k, ("dim", "doc", "references"))
             dim = v.get("dim")
             if dim is not None and (not isinstance(dim, int) or isinstance(dim, bool) or dim < 1):
                 raise self.fail(f"{k}.dim", "must be a positive integer (or absent)")
@@ -255,6 +268,7 @@ class _Reader(Tables):
             k = f"effectors.{self.ident(n, 'effectors')}"
             if not isinstance(v, dict):
                 raise self.fail(k, "must be a table")
+            self._known(v, k, ("type", "doc", "mount"), plant_tables=True)
             t = self.string(v, "type", f"{k}.type")
             if t not in types:
                 raise self.fail(f"{k}.type", f"unknown type '{t}'")
@@ -274,6 +288,7 @@ class _Reader(Tables):
                 raise self.fail(k, "must be a table")
             if n in effectors:
                 raise self.fail(k, f"'{n}' is already an effector")
+            self._known(v, k, ("type", "doc", "coupled"), plant_tables=True)
             t = self.string(v, "type", f"{k}.type")
             if t not in types:
                 raise self.fail(f"{k}.type", f"unknown type '{t}'")
@@ -303,6 +318,7 @@ class _Reader(Tables):
             k = f"features.{self.ident(n, 'features')}"
             if not isinstance(v, dict):
                 raise self.fail(k, "must be a table")
+            self._known(v, k, ("kind", "dim", "values", "doc"))
             kind = self.string(v, "kind", f"{k}.kind")
             if kind == "continuous":
                 dim = v.get("dim", 1)
@@ -326,6 +342,7 @@ class _Reader(Tables):
             k = f"scenes.{self.ident(n, 'scenes')}"
             if not isinstance(v, dict):
                 raise self.fail(k, "must be a table")
+            self._known(v, k, ("radius", "position", "velocity", "doc"))
             radius = self.range(v, f"{k}.radius", 1)
             if radius.low[0] <= 0.0:
                 raise self.fail(f"{k}.radius", "must be above 0 m")

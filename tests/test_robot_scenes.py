@@ -46,3 +46,21 @@ def test_a_robot_without_scenes_says_so_when_an_episode_needs_one():
     stage = plan.stages[0].__class__(1, (), ())
     with pytest.raises(CblDataError, match=r"describes no scenes \(\[scenes.NAME\]"):
         choose_scene(plan, stage, 0, ())
+
+
+@pytest.mark.parametrize("old, new, words", [
+    ("velocity = [[0.0, 0.40, 0.0], [0.0, 0.60, 0.0]]", "velocty = [[0.0, 0.40, 0.0], [0.0, 0.60, 0.0]]",
+     "key 'scenes.small_left_moving_right.velocty': unknown key; did you mean velocity?"),
+    ('q = { dim = 2, doc', 'q = { dims = 2, doc', "key 'types.q.dims': unknown key; did you mean dim?"),
+    ('position = { kind = "continuous"', 'position = { knd = "continuous"',
+     "key 'features.position.knd': unknown key; did you mean kind?"),
+    ('x_sat = { type = "x", doc', 'x_sat = { type = "x", mount = "head", doc',
+     "key 'sensors.x_sat.mount': unknown key"),
+    ('head = { type = "theta", doc', 'head = { type = "theta", coupled = "x_sat", doc',
+     "key 'effectors.head.coupled': unknown key"),
+])
+def test_a_misspelt_key_is_an_error_not_silently_dropped(tmp_path, old, new, words):
+    """A misspelt `velocity` used to give a still scene without a word."""
+    with pytest.raises(CblResourceError) as e:
+        load_robot(robot_with(tmp_path, old, new))
+    assert words in e.value.message, e.value.message
