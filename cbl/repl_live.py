@@ -127,6 +127,11 @@ class Live:
         params = (run_params(self.plant_kind, checked.robot, action_ticks=self.action_ticks)
                   if action else run_params(self.plant_kind, checked.robot))
         learner = self._learner(checked, program)
+        if recorder is not None:  # this run's learner is the one the recording reads
+            from cbl.record.learning import learner_views
+
+            views = learner_views(learner)
+            recorder.learning.q_values, recorder.learning.tree_text = views["q_values"], views["tree_text"]
         interp = interpreter_for(checked, plant, learner, params=params, observers=tuple(observers))
         with _stop_on_interrupt(interp):
             result = interp.run_program(program)
@@ -134,6 +139,7 @@ class Live:
         if learner.procedural is not None:
             learner.procedural.fit()
         if recorder is not None:
+            recorder.on_learned(program)
             recorder.flush()
         label, ending = program, result.outcome
         if action:

@@ -115,6 +115,27 @@ def test_recording_the_runs(tmp_path):
     assert any("scene hidden" in str(e) for e in episodes)  # :scene starts a new episode
 
 
+def test_a_recorded_learning_run_holds_its_q_values_and_tree(tmp_path):
+    """docs/viewing.md's Q-value and procedural tabs are there for the REPL's runs too: after
+    each :run of a program that learns, its visited states' values and its trees."""
+    path = tmp_path / "learn.rrd"
+    out, err = io.StringIO(), io.StringIO()
+    repl = Repl(plant="planar", out=out, err=err)
+    repl.start(str(PLANAR), record=str(path))
+    run_lines(repl, [":scene front", ":run learn_reach_touch", ":scene hidden", ":run learn_reach_touch"])
+    assert err.getvalue() == ""
+    rec = read_recording(path)
+    q = [e for e in rec.entities if e.startswith(f"{P.LEARNING}/q/")]
+    assert q, sorted(rec.entities)
+    start = rec[P.path(P.LEARNING, "q", "(XXX)")]
+    checked = load_program(PLANAR)
+    names = [a.text for a in checked.programs["learn_reach_touch"].actions]
+    assert start.values("SeriesLines:names") == [names]
+    _, rows = start.rows("Scalars:scalars", P.TICK)
+    assert len(rows) == 2 and all(len(r) == len(names) for r in rows)  # after each run
+    assert "/log/q" in rec.entities  # (the planar robot's one arm and hand give psi no choice)
+
+
 def test_runs_without_a_reset_go_on_along_the_tick_timeline(tmp_path):
     """Each :run counts its ticks from 0 while the plant's time goes on: the recording's tick
     follows the plant's time (it stalled on the first run's last tick)."""

@@ -306,15 +306,10 @@ def _recorder(args, checked, program, plant, name, learner, first: int = 0):
         target = str(Path(target).with_suffix(f".from-{first}.rrd"))
     from cbl.record import Recorder
 
-    kw: dict[str, Any] = {}
-    if learner.table is not None:
-        actions = [a.text for a in learner.program.actions]
-        kw["q_values"] = lambda s: list(zip(actions, learner.table.values(s).tolist()))
-    if learner.procedural is not None:
-        kw["tree_text"] = lambda: "\n\n".join(
-            learner.procedural.describe(k) for k in learner.procedural.models)
+    from cbl.record.learning import learner_views
+
     return Recorder(target, checked=checked, program=program, plant=plant,
-                    every=args.record_every, **kw)
+                    every=args.record_every, **learner_views(learner))
 
 
 class _Collect(Observer):

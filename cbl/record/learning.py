@@ -4,7 +4,7 @@ action, named by it), and the procedural tree as text."""
 
 from __future__ import annotations
 
-from typing import Callable, Iterable
+from typing import Any, Callable, Iterable
 
 import rerun as rr
 
@@ -36,6 +36,19 @@ def reward_per_transition(ep: EpisodeResult) -> float:
     return ep.reward / n if n else 0.0
 
 
+def learner_views(learner: Any) -> dict[str, Any]:
+    """What a recording reads of a learner (``cbl.learn.trial.Learner``): its Q-values per
+    state, named by action, and its procedural trees as text; None where it has neither."""
+    views: dict[str, Any] = {"q_values": None, "tree_text": None}
+    if getattr(learner, "table", None) is not None:
+        actions = [a.text for a in learner.program.actions]
+        views["q_values"] = lambda s: list(zip(actions, learner.table.values(s).tolist()))
+    if getattr(learner, "procedural", None) is not None:
+        views["tree_text"] = lambda: "\n\n".join(
+            learner.procedural.describe(k) for k in learner.procedural.models)
+    return views
+
+
 def q_text(state: State, values: Iterable[tuple[str, float]]) -> str:
     return f"Q{state_label(state)}: " + ", ".join(f"{a} = {v:.3f}" for a, v in values)
 
@@ -58,7 +71,11 @@ class Learning:
         events.scalar(stamp, EPISODE_REWARD, ep.reward)
         events.scalar(stamp, GOAL, 1.0 if ep.goal else 0.0)
         events.scalar(stamp, TRANSITIONS, float(len(ep.top_transitions)))
-        if self.q_values is not None:  # one entity per state, a series per action
+        self.values(events, stamp, states)
+
+    def values(self, events: Events, stamp: Stamp, states: Iterable[State]) -> None:
+        """The Q-values of ``states`` now: one entity per state, a series per action."""
+        if self.q_values is not None:
             for s in states:
                 pairs = list(self.q_values(s))
                 events.series(stamp, P.path(Q, state_label(s)), [a for a, _ in pairs],

@@ -183,6 +183,16 @@ class Recorder(Observer):
         self._text(f"{P.LOG}/episode", msg, _LEVEL.get(result.result.outcome, rr.TextLogLevel.WARN))
         self._maybe_flush()
 
+    def on_learned(self, program: str) -> None:
+        """A run that learned outside an episode (the REPL's ``:run``) has ended: the Q-values
+        of the states ``program`` has visited and the procedural tree, at the time it ended."""
+        graph = self.graphs.get(program)
+        self.learning.values(self.events, self._stamp(), list(graph.states) if graph else [])
+        if self.learning.tree_text is not None:
+            self.clock.stamp(self.rec)
+            self.learning.tree(self.rec)
+        self._maybe_flush()
+
     # --- output ----------------------------------------------------------------------------
 
     def flush(self) -> None:
