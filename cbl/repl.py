@@ -60,6 +60,9 @@ class Repl:
             self.command(f":load {file}", typed=False)
             self.live.check_start_scene(self.session.checked.robot)
         if record is not None:
+            from cbl.repl_commands import check_record_target
+
+            check_record_target(record)  # (a bad --record ends the session at once, exit 2)
             self.command(f":record {record}", typed=False)
 
     def feed(self, line: str) -> None:

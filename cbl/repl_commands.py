@@ -7,6 +7,7 @@ Each handler takes the REPL, the argument text and where it was typed; it prints
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
@@ -64,7 +65,7 @@ def _scene(repl: "Repl", t: Typed) -> None:
             repl.say(f"  {name:<{width}}  {sc.doc}".rstrip())
         return
     parts = t.arg.split()
-    if len(parts) > 2 or (len(parts) == 2 and not parts[1].isdigit()):
+    if len(parts) > 2 or (len(parts) == 2 and not re.fullmatch(r"[0-9]+", parts[1])):
         raise CblUsageError("usage: :scene NAME [SEED] (a seed is a whole number 0 or more)")
     seed = int(parts[1]) if len(parts) == 2 else None
     repl.say(repl.live.reset(robot, parts[0], seed))
@@ -119,11 +120,18 @@ def _record(repl: "Repl", t: Typed) -> None:
         repl.say(f"recording to {target}" if target else "not recording (:record FILE.rrd)")
         return
     if t.arg == "off":
+        pending = repl.live.record_target
         done = repl.live.close_recording()
-        repl.say(f"recording saved: {done}" if done else "not recording")
+        repl.say(f"recording saved: {done}" if done else
+                 f"no longer recording to {pending} (nothing ran: no file written)" if pending
+                 else "not recording")
         return
     target = _path(t.arg)
     _check_target(target)
+    current = repl.live.record_target or (repl.live.recorder.target if repl.live.recorder else None)
+    if current is not None and os.path.realpath(str(current)) == os.path.realpath(target):
+        repl.say(f"already recording to {target}")  # (opening it again would start it over)
+        return
     done = repl.live.close_recording()
     if done:
         repl.say(f"recording saved: {done}")
@@ -216,6 +224,11 @@ def _summary(c) -> str:
     robot = f"robot {c.robot.name}" if c.robot else "no robot"
     return (f"{robot}; {len(c.potentials)} potential(s), {len(c.programs)} program(s), "
             f"{len(c.experiments)} experiment(s)")
+
+
+def check_record_target(arg: str) -> None:
+    """``--record`` at start, checked as ``--scene`` is: a usage error before the session."""
+    _check_target(_path(arg))
 
 
 def _check_target(target: str) -> None:

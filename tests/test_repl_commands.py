@@ -76,3 +76,22 @@ def test_paths_may_be_quoted(tmp_path):
     out, err, repl = session([f':load "{f}"', f":record '{tmp_path}/a b.rrd'"], load=False)
     assert err == "" and repl.session.file == f.resolve()
     assert f"recording the next runs to {tmp_path}/a b.rrd" in out
+
+
+def test_record_twice_to_one_file_and_off_before_any_run():
+    """The same target again would start the recording over (losing what it holds): it is
+    kept; :record off before any run says nothing was written; a seed is ASCII digits."""
+    out, err, _ = session([":record x.rrd", ":record x.rrd", ":record off", ":scene front \u00b2"])
+    assert "already recording to x.rrd" in out
+    assert "no longer recording to x.rrd (nothing ran: no file written)" in out
+    assert "usage: :scene NAME [SEED]" in err and "internal error" not in err
+
+
+def test_a_bad_record_target_at_start_is_a_usage_error_as_a_bad_scene_is(tmp_path):
+    import pytest
+
+    from cbl.errors import CblUsageError
+
+    repl = Repl(plant="planar", out=io.StringIO(), err=io.StringIO())
+    with pytest.raises(CblUsageError, match="does not exist"):
+        repl.start(str(PLANAR), record=str(tmp_path / "nope" / "x.rrd"))
