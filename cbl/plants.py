@@ -31,8 +31,21 @@ def plain_plant(plant: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in plant.items() if not (k in defaults and v == defaults[k])}
 
 
+def plant_problem(kind: str, robot: Robot) -> str | None:
+    """Why plant ``kind`` cannot drive ``robot`` at all, said before anything runs: MuJoCo and
+    the planar plant read their own table of the description, and without it they cannot."""
+    if kind in ("mujoco", "planar") and not isinstance(robot.plant.get(kind), dict):
+        can = [k for k in PLANTS if isinstance(robot.plant.get(k), dict)]
+        return (f"--plant {kind} cannot drive robot '{robot.name}': its description has no "
+                f"[{kind}] table" + (f" (it has {', '.join(f'[{k}]' for k in can)})" if can else ""))
+    return None
+
+
 def make_plant(kind: str, robot: Robot, **options: Any) -> Plant:
     """A new plant of ``kind`` for ``robot``; options go to the plant's constructor."""
+    problem = plant_problem(kind, robot)
+    if problem:
+        raise CblUsageError(problem)
     if kind == "mujoco":
         from cbl.sim import load
 

@@ -69,6 +69,12 @@ class Live:
 
     def check_start_scene(self, robot: Robot | None) -> None:
         """``--scene`` against the robot of the file named on the command line, at once."""
+        if robot is not None:
+            from cbl.plants import plant_problem
+
+            problem = plant_problem(self.plant_kind, robot)
+            if problem:
+                raise CblUsageError(problem)
         if robot is not None and self.first_scene is not None:
             _check_scene(robot, self.first_scene, "--scene: ")
 

@@ -78,3 +78,18 @@ def test_a_rate_given_at_its_default_is_the_default_run():
     assert rate_options("mujoco", 200.0) == (("physics_hz", 200.0),)
     with pytest.raises(CblUsageError, match="--physics-hz 250"):
         rate_options("mujoco", 250.0)
+
+
+def test_a_plant_that_cannot_drive_the_robot_says_so_before_anything_runs(tmp_path):
+    """MuJoCo and the planar plant read their own table of the description: without it the
+    error names the plant and the tables there are, not a key deep inside it."""
+    from cbl.errors import CblUsageError
+    from cbl.plants import make_plant, plant_problem
+    from cbl.robot import installed_robots, load_robot
+
+    dexter, planar = load_robot(installed_robots() / "dexter"), load_planar()
+    assert plant_problem("mujoco", dexter) is None and plant_problem("planar", planar) is None
+    with pytest.raises(CblUsageError, match=r"--plant mujoco cannot drive robot 'planar': its "
+                                            r"description has no \[mujoco\] table \(it has \[planar\]\)"):
+        make_plant("mujoco", planar)
+    assert "no [planar] table (it has [mujoco])" in plant_problem("planar", dexter)
