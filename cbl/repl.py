@@ -15,7 +15,7 @@ from typing import Any, Iterable, TextIO
 
 from cbl.errors import CblError
 from cbl.repl_block import BlockReader
-from cbl.repl_commands import COMMANDS, Typed, find
+from cbl.repl_commands import ALIASES, COMMANDS, Typed, find
 from cbl.repl_lexer import is_blank
 from cbl.repl_live import Live
 from cbl.repl_session import Session
@@ -46,6 +46,12 @@ class Repl:
         self.out.write(text + "\n")
         self.out.flush()
 
+    def note(self, text: str) -> None:
+        """A word on stderr that is no error (the exit status stays)."""
+        self.out.flush()
+        self.err.write(text + "\n")
+        self.err.flush()
+
     def fail(self, text: str) -> None:
         self.errors += 1
         self.out.flush()
@@ -66,13 +72,18 @@ class Repl:
             self.command(f":record {record}", typed=False)
 
     def feed(self, line: str) -> None:
-        """One line of input."""
+        """One line of input. Inside an unfinished declaration a line is part of it, even one
+        that begins with ':' (``potential p`` then ``: x -> theta``): a command's name there
+        gets a note, since it is not run."""
         if not self.block.pending:
             if is_blank(line):
                 return
             if line.lstrip().startswith(":"):
                 self.command(line)
                 return
+        elif _names_a_command(line):
+            self.note(f"note: '{line.strip()}' is read as part of the unfinished declaration "
+                      "(finish it, or Ctrl-C to drop it, to give commands)")
         text = self.block.feed(line)
         if text is not None:
             self._guard(self._declare, text)
@@ -196,3 +207,10 @@ def main(file: str | None = None, *, plant: str = "mujoco", scene: str | None = 
 
 
 __all__ = ["Repl", "main", "run_lines", "run_prompt", "make_session"]
+
+
+def _names_a_command(line: str) -> bool:
+    """Whether ``line`` is ``:NAME ...`` with NAME a command or alias (``:quit``, not ``: x``)."""
+    word = line.strip().split(maxsplit=1)[0] if line.strip() else ""
+    return word in COMMANDS or word in ALIASES
+

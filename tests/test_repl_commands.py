@@ -95,3 +95,11 @@ def test_a_bad_record_target_at_start_is_a_usage_error_as_a_bad_scene_is(tmp_pat
     repl = Repl(plant="planar", out=io.StringIO(), err=io.StringIO())
     with pytest.raises(CblUsageError, match="does not exist"):
         repl.start(str(PLANAR), record=str(tmp_path / "nope" / "x.rrd"))
+
+
+def test_a_command_typed_inside_an_unfinished_declaration_is_said_to_be_part_of_it():
+    """A line beginning with ':' may be CBL (`potential p` then `: x -> theta`), so it is read
+    into the declaration; a command's name gets a note saying so, and no error of its own."""
+    out, err, repl = session(["potential p9", ":x -> theta = quadratic()", "program z {", ":quit", "}"])
+    assert "p9" in repl.session.checked.potentials
+    assert "note: ':quit' is read as part of the unfinished declaration" in err
