@@ -188,6 +188,8 @@ class Live:
         except CblUsageError:
             self.record_target = None
             raise
+        if self.resets:  # opened after a :scene: that episode is the one recorded now
+            self.recorder.on_episode_start(self.resets - 1, self.scene, self.scene_seed)
         return self.recorder
 
     def close_recording(self) -> str | None:

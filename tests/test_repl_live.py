@@ -195,3 +195,13 @@ def test_a_run_teaches_psi_the_binding_that_touched(programs_dir):
         model = proc.models[objective]  # psi is learned per objective, from the composite's run
         won = [model.choices.labels[b] for b, ok in zip(model.binding, model.success) if ok]
         assert won and all(right in label for label in won), (objective, won)
+
+
+def test_a_recording_asked_for_before_the_first_scene_holds_that_scene(tmp_path):
+    path = tmp_path / "first.rrd"
+    repl = Repl(plant="planar", out=io.StringIO(), err=io.StringIO())
+    repl.start(str(PLANAR))
+    run_lines(repl, [f":record {path}", ":scene front 0", ":run reach(x_sat, arm)",
+                     ":scene hidden", ":run reach(x_sat, arm)", ":record off"])
+    episodes = [str(e[0]) for e in read_recording(path)["/log/episode"].values("TextLog:text")]
+    assert episodes[0] == "episode 0 begins: scene front, seed 0" and len(episodes) == 2, episodes
