@@ -61,6 +61,7 @@ class Session:
     def __init__(self, base_dir: str | os.PathLike | None = None):
         self.base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
         self.file: Path | None = None
+        self.failed: str | os.PathLike | None = None  # a file that did not load, for :check
         self.entries: list[Entry] = []
         self.checked: CheckedProgram = check_text("", ROOT, self.base_dir)
         self.inputs = 0
@@ -93,22 +94,39 @@ class Session:
                         tuple(d for k, d in names if k in old))
 
     def load(self, path: str | os.PathLike) -> list[str]:
-        """Load ``path`` in place of the loaded file. The typed declarations stay when they
-        still check with it; else they are dropped, and their names returned."""
-        load_program(path)  # the file's own errors, under the name the user gave
+        """Load ``path`` in place of the loaded file. Each typed declaration stays when it
+        still checks with it (and with those kept before it); the others are dropped, and
+        their names returned. A file that fails is remembered: :check tries it again."""
+        try:
+            load_program(path)  # the file's own errors, under the name the user gave
+        except ErrorList:
+            if self.file is None:
+                self.failed = path
+            raise
+        self.failed = None
         file = Path(path).resolve()
         try:
             self.checked = self._check(file, self.entries)
             dropped: list[str] = []
         except ErrorList:
-            dropped = [d for e in self.entries for d in e.names]
-            self.checked = self._check(file, [])
-            self.entries = []
+            kept: list[Entry] = []
+            dropped = []
+            for e in self.entries:
+                try:
+                    self._check(file, [*kept, e])
+                    kept.append(e)
+                except ErrorList:
+                    dropped += e.names
+            self.checked = self._check(file, kept)
+            self.entries = kept
         self.file = file
         return dropped
 
     def check(self) -> CheckedProgram:
-        """Check it all again (the file is read anew)."""
+        """Check it all again (the file is read anew; one that failed to load is tried again)."""
+        if self.file is None and self.failed is not None:
+            self.load(self.failed)
+            return self.checked
         self.checked = self._check(self.file, self.entries)
         return self.checked
 

@@ -157,3 +157,26 @@ def test_one_action_errors_point_into_the_command(session, action, column, words
     assert len(lines) == 3  # one error: the policy's copy of the action is not reported twice
     assert lines[0].startswith(f"<repl:4>:1:{column}: error: ") and words in lines[0]
     assert lines[1] == "    " + line
+
+
+def test_a_load_keeps_each_typed_declaration_that_still_checks(tmp_path):
+    """Only the declarations the new file breaks are dropped, not all of them."""
+    s = Session()
+    s.load(PLANAR)
+    s.declare("potential lift : x -> theta = quadratic()", "<repl:1>")
+    s.declare("program up { actions { lift(x_sat, arm) } state (lift) policy { (_) => lift } }",
+              "<repl:2>")
+    other = tmp_path / "other.cbl"
+    other.write_text(PLANAR.read_text().replace("program reach_only", "program up"))
+    dropped = s.load(other)
+    assert dropped == ["program up"] and "lift" in s.checked.potentials
+
+
+def test_a_file_that_failed_to_load_is_tried_again_by_check(tmp_path):
+    f = tmp_path / "p.cbl"
+    f.write_text("robot planar\nprogram q { actions { frob } }\n")
+    s = Session()
+    with pytest.raises(ErrorList):
+        s.load(f)
+    f.write_text(PLANAR.read_text())
+    assert "reach_only" in s.check().programs
