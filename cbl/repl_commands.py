@@ -164,6 +164,7 @@ def _help(repl: "Repl", t: Typed) -> None:
     width = max(len(c.usage) for c in COMMANDS.values())
     for c in COMMANDS.values():
         repl.say(f"  {c.usage:<{width}}  {c.doc}")
+    repl.say("Aliases: " + ", ".join(f"{a} for {c}" for a, c in ALIASES.items()) + ".")
     repl.say("Ctrl-C stops a run; Ctrl-D or :quit leaves.")
 
 

@@ -222,7 +222,8 @@ class Live:
         if context:
             out.append("context:")
             for k, v in context.items():
-                out.append(f"  {k} = {_vector(v) if not isinstance(v, str) else v}")
+                shown = v if isinstance(v, str) else "-  (not perceived)" if v is None else _vector(v)
+                out.append(f"  {k} = {shown}")
         return out
 
     def _run_lines(self, checked: CheckedProgram) -> list[str]:
