@@ -231,3 +231,14 @@ def test_a_rerun_says_which_earlier_outputs_its_report_is_not_of(tmp_path):
             in again.stderr)
     assert (out / "trials" / "planar_staged" / "trial-001.json").is_file()  # kept
     assert json.loads((out / "summary.json").read_text())["planar_staged"]["trials"] == 1
+
+
+def test_a_plant_that_cannot_drive_the_robot_is_one_line_before_any_trial(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "cbl.cli", "learn",
+                          str(Path(__file__).parents[1] / "programs" / "experiments.cbl"),
+                          "--experiment", "staged", "--plant", "planar", "--trials", "2",
+                          "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2 and out.stderr.strip().splitlines() == [
+        "cbl: error: --plant planar cannot drive robot 'dexter': its description has no [planar] "
+        "table (it has [mujoco])"], out.stderr
+    assert not (tmp_path / "o" / "trials").exists()

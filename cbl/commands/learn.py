@@ -48,6 +48,12 @@ def run(args: argparse.Namespace) -> int:
     plant_options = rate_options(args.plant, args.physics_hz)
     plant_label = args.plant + "".join(f", {v:g} Hz physics" for _, v in plant_options)
     checked = load_program(args.file)
+    if checked.robot is not None:  # (said once here, not by every trial's worker)
+        from cbl.plants import plant_problem
+
+        problem = plant_problem(args.plant, checked.robot)
+        if problem:
+            raise CblUsageError(problem)
     names = args.experiment or list(checked.experiments)
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
