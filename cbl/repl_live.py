@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import signal
 import threading
+import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator
@@ -24,6 +25,7 @@ from cbl.robot import Robot
 from cbl.runtime.results import ProgramResult
 
 RECORD_EVERY = 2  # ticks per recorded row, as `cbl run`
+DEBOUNCE_S = 0.05  # a second Ctrl-C sooner than this after the first is the same press
 
 
 @dataclass(frozen=True)
@@ -271,18 +273,23 @@ def _vector(v: Any) -> str:
 
 @contextmanager
 def _stop_on_interrupt(interp: Any) -> Iterator[None]:
-    """Ctrl-C stops the run at the next tick; a second Ctrl-C interrupts at once."""
+    """Ctrl-C stops the run at the next tick; a second Ctrl-C interrupts at once. A second
+    signal within ``DEBOUNCE_S`` of the first is the same press (a terminal or a bouncing key
+    sending it twice): raised then, the interrupt could land in the middle of Python's own
+    clean-up and print a traceback."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    presses = 0
+    first: float | None = None
 
     def handler(signum: int, frame: object) -> None:
-        nonlocal presses
-        presses += 1
-        if presses > 1:
+        nonlocal first
+        now = time.monotonic()
+        if first is None:
+            first = now
+            interp.stop()
+        elif now - first > DEBOUNCE_S:
             raise KeyboardInterrupt
-        interp.stop()
 
     old = signal.signal(signal.SIGINT, handler)
     try:

@@ -170,6 +170,28 @@ def test_ctrl_c_during_run_stops_it_and_the_session_goes_on():
     assert status == 0, err.getvalue()
 
 
+class _Bouncing(_Interrupting):
+    """Two SIGINTs back to back: one press that the terminal (or the key) sent twice."""
+
+    def write(self, s: str) -> int:
+        n = io.StringIO.write(self, s)
+        if not self.pressed and "reach(x_sat, arm): 0 -> 1" in s:
+            self.pressed = True
+            signal.raise_signal(signal.SIGINT)
+            signal.raise_signal(signal.SIGINT)
+        return n
+
+
+def test_a_ctrl_c_sent_twice_at_once_is_one_press():
+    out, err = _Bouncing(), io.StringIO()
+    repl = Repl(plant="planar", out=out, err=err)
+    repl.start(str(PLANAR))
+    status = run_lines(repl, [":scene front", FOREVER, ":run forever", ":state", ":quit"])
+    text = out.getvalue()
+    assert out.pressed and "forever: stopped, predicate -" in text and "state of forever" in text
+    assert status == 0 and "Traceback" not in err.getvalue(), err.getvalue()
+
+
 def _cbl(*args: str, **kw) -> subprocess.Popen:
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     return subprocess.Popen([sys.executable, "-m", "cbl.cli", "repl", *args], stdin=subprocess.PIPE,
