@@ -48,12 +48,6 @@ def run(args: argparse.Namespace) -> int:
     plant_options = rate_options(args.plant, args.physics_hz)
     plant_label = args.plant + "".join(f", {v:g} Hz physics" for _, v in plant_options)
     checked = load_program(args.file)
-    if checked.robot is not None:  # (said once here, not by every trial's worker)
-        from cbl.plants import plant_problem
-
-        problem = plant_problem(args.plant, checked.robot)
-        if problem:
-            raise CblUsageError(problem)
     names = args.experiment or list(checked.experiments)
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
@@ -65,6 +59,12 @@ def run(args: argparse.Namespace) -> int:
             from cbl.errors import did_you_mean
 
             raise CblUsageError(f"unknown experiment '{n}'{did_you_mean(n, list(checked.experiments))}")
+    if checked.robot is not None:  # (said once here, not by every trial's worker)
+        from cbl.plants import plant_problem
+
+        problem = plant_problem(args.plant, checked.robot)
+        if problem:
+            raise CblUsageError(problem)
     reference = None
     if args.reference:
         from cbl.learn.report import read_reference
