@@ -258,6 +258,19 @@ def test_bad_names_and_options_are_clear_errors(plant, dexter):
         load(dexter, arm_speed=-1.0)
 
 
+@pytest.mark.parametrize("option, words", [
+    ({"held_radius": -1.0}, "held_radius must be > 0"),  # (every ball would lie free)
+    ({"image_width": 0}, "image_width must be a whole number of pixels >= 2"),  # (blind)
+    ({"near": -1.0}, "near must be > 0"),
+    ({"palm_stiffness": -5.0}, "palm_stiffness must be > 0"),
+    ({"grip_offset": -0.1}, "grip_offset must be >= 0"),
+    ({"fovy": 200.0}, "fovy must be between 0 and 180 degrees"),
+])
+def test_an_option_out_of_its_range_is_refused(dexter, option, words):
+    with pytest.raises(CblUsageError, match=words):
+        load(dexter, **option)
+
+
 def test_refuses_a_robot_that_is_not_dexter():
     from cbl.testing.planar import load_planar
 

@@ -109,14 +109,20 @@ def model_with(base: DexterModel | None = None, **options: Any) -> DexterModel:
 
 def _validate(m: DexterModel) -> None:
     positive = ("control_dt", "upper_arm", "forearm", "wrist_to_cp", "arm_speed", "finger_length",
-                "palm_to_cp", "fingertip_stiffness", "hand_speed", "baseline", "fovy",
-                "head_speed", "ball_mass", "velocity_window")
+                "palm_to_cp", "fingertip_stiffness", "palm_stiffness", "hand_speed", "baseline",
+                "fovy", "near", "head_speed", "held_radius", "ball_mass", "velocity_window")
     if not isinstance(m.velocity_window, int) or m.velocity_window < 1:
         raise CblUsageError("kinematic plant: velocity_window must be a whole number of ticks >= 1")
+    for name in ("image_width", "image_height"):
+        v = getattr(m, name)
+        if not isinstance(v, int) or isinstance(v, bool) or v < 2:
+            raise CblUsageError(f"kinematic plant: {name} must be a whole number of pixels >= 2, not {v}")
+    if not 0 < m.fovy < 180:
+        raise CblUsageError(f"kinematic plant: fovy must be between 0 and 180 degrees, not {m.fovy}")
     for name in positive:
         if not getattr(m, name) > 0:
             raise CblUsageError(f"kinematic plant: {name} must be > 0, not {getattr(m, name)}")
     for name in ("contact_threshold", "pixel_noise", "force_noise", "rolling_damping", "contact_damping",
-                 "motion_threshold", "midline_margin"):
+                 "motion_threshold", "midline_margin", "grip_offset", "finger_base"):
         if not getattr(m, name) >= 0:
             raise CblUsageError(f"kinematic plant: {name} must be >= 0, not {getattr(m, name)}")
