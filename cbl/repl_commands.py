@@ -65,6 +65,7 @@ def _scene(repl: "Repl", t: Typed) -> None:
             repl.say(f"  {name:<{width}}  {sc.doc}".rstrip())
         return
     parts = t.arg.split()
+    parts[0] = _path(parts[0]) if parts[0][:1] in "\"'" else parts[0]  # a quoted name, unquoted
     if len(parts) > 2 or (len(parts) == 2 and not re.fullmatch(r"[0-9]+", parts[1])):
         raise CblUsageError("usage: :scene NAME [SEED] (a seed is a whole number 0 or more)")
     seed = int(parts[1]) if len(parts) == 2 else None
@@ -127,6 +128,8 @@ def _record(repl: "Repl", t: Typed) -> None:
                  else "not recording")
         return
     target = _path(t.arg)
+    if not target.strip():
+        raise CblUsageError("usage: :record [FILE.rrd|URL|spawn|off]")
     _check_target(target)
     current = repl.live.record_target or (repl.live.recorder.target if repl.live.recorder else None)
     if current is not None and os.path.realpath(str(current)) == os.path.realpath(target):
@@ -181,7 +184,7 @@ COMMANDS: dict[str, Command] = {
                     "run a program, or one action such as reach(x_sat, arm_left), on the plant"),
     ":state": Command(_state, ":state", "the predicates, sensors and context now"),
     ":policy": Command(_policy, ":policy [PROGRAM]", "a program's rules and what it has learned"),
-    ":record": Command(_record, ":record [FILE.rrd|URL|off]", "record the next runs to Rerun"),
+    ":record": Command(_record, ":record [FILE.rrd|URL|spawn|off]", "record the next runs to Rerun"),
     ":help": Command(_help, ":help [COMMAND]", "this help"),
     ":quit": Command(_quit, ":quit", "leave (Ctrl-D too)"),
 }
@@ -237,4 +240,4 @@ def _check_target(target: str) -> None:
     from cbl.record.target import checked_file, kind_of
 
     if kind_of(target) == "file":
-        checked_file(Path(target))
+        checked_file(target)

@@ -103,3 +103,12 @@ def test_a_command_typed_inside_an_unfinished_declaration_is_said_to_be_part_of_
     out, err, repl = session(["potential p9", ":x -> theta = quadratic()", "program z {", ":quit", "}"])
     assert "p9" in repl.session.checked.potentials
     assert "note: ':quit' is read as part of the unfinished declaration" in err
+
+
+def test_record_and_scene_arguments_as_typed():
+    """An empty target is the usage line; a URL without rerun+ is named as typed (a Path made
+    'http://x' read 'http:/x'); a quoted scene name is the name."""
+    out, err, _ = session([":record ''", ":record http://foo", ":scene 'front'"])
+    assert "usage: :record [FILE.rrd|URL|spawn|off]" in err
+    assert "cannot record to 'http://foo': not a .rrd file" in err
+    assert "planar plant, scene front" in out

@@ -51,7 +51,7 @@ def open_stream(
     rec = rr.RecordingStream(app_id, recording_id=recording_id)
     try:
         if kind == "file":
-            rec.save(checked_file(Path(os.fspath(target))), default_blueprint=blueprint)
+            rec.save(checked_file(os.fspath(target)), default_blueprint=blueprint)
         elif kind == "grpc":
             url = os.fspath(target)
             _check_listening(url)
@@ -64,13 +64,15 @@ def open_stream(
     return rec
 
 
-def checked_file(p: Path) -> Path:
-    """``p`` if a recording can be written there; else the usage error that says why."""
+def checked_file(p: Path | str) -> Path:
+    """``p`` if a recording can be written there; else the usage error that says why, naming
+    it as it was given (a Path would show ``http://x`` as ``http:/x``)."""
+    shown, p = str(p), Path(p)
     if p.suffix.lower() != ".rrd":
-        raise CblUsageError(f"cannot record to '{p}': not a .rrd file ({_HELP})")
+        raise CblUsageError(f"cannot record to '{shown}': not a .rrd file ({_HELP})")
     problem = output_problem(p)
     if problem:
-        raise CblUsageError(f"cannot record to '{p}': {problem}")
+        raise CblUsageError(f"cannot record to '{shown}': {problem}")
     return p
 
 
