@@ -144,7 +144,9 @@ class Session:
             col = err.span.column if err.span else 1
             if local_line == 2 or (local_line == 3 and col > len(tail)):
                 col -= len(tail) if local_line == 3 else 0
-                return _moved(err, Span(label, 1, col + column - 1), line)
+                # (the '}' that could come next is the wrapper's, not the user's to type)
+                message = err.message.replace(" or '}'", "").replace(", '}'", "")
+                return _moved(err, Span(label, 1, col + column - 1), line, message)
             if local_line > 2:  # past the action: it is incomplete (the wrapper's brace came next)
                 message = err.message.replace("unexpected '}'", "the action ends too soon", 1)
                 end = len(_code_of(action)) + 1

@@ -114,6 +114,8 @@ def test_run_errors_name_what_was_typed_not_the_program_the_action_runs_in():
     assert lines[2] == "         ^"
     assert lines[3] == "<repl:3>:1:26: error: the action ends too soon; expected an action", lines
     assert "_repl" not in err and "'}'" not in err
+    _, _, err = repl_run([":run 3"])  # the '}' that could follow is the REPL's own wrapper's
+    assert "unexpected number 3; expected an action\n" in err, err
 
 
 def test_a_program_named_as_the_repls_own_does_not_clash():
