@@ -305,6 +305,17 @@ def _check_action_text(action: str, label: str, line: str, column: int) -> None:
         raise ErrorList([CblSyntaxError(
             f"unbalanced brackets in the action ({OPENERS} and {CLOSERS} must pair)",
             Span(label, 1, column + len(action.rstrip())), line)])
+    head = "program _one { actions { "
+    try:  # two actions side by side are an actions list, not one action
+        (decl,) = parse(f"{head}{action}\n}}}}", label).decls
+    except (CblError, ValueError):
+        return  # (its own errors come from the check, pointed into the line)
+    parts = getattr(decl, "actions", ())
+    if len(parts) > 1:
+        second = parts[1].span.column - len(head) + column - 1
+        raise ErrorList([CblSyntaxError(
+            f":run runs one action, and this is {len(parts)} (compose them with <|, or :run each)",
+            Span(label, 1, second), line)])
 
 
 def _moved(err: CblError, span: Span | None, source: str | None, message: str | None = None

@@ -116,6 +116,8 @@ def test_run_errors_name_what_was_typed_not_the_program_the_action_runs_in():
     assert "_repl" not in err and "'}'" not in err
     _, _, err = repl_run([":run 3"])  # the '}' that could follow is the REPL's own wrapper's
     assert "unexpected number 3; expected an action\n" in err, err
+    _, _, err = repl_run([":run reach(x_sat, arm) reach(x_sat, arm)"])
+    assert err.startswith("<repl:1>:1:24: error: :run runs one action, and this is 2"), err
 
 
 def test_a_program_named_as_the_repls_own_does_not_clash():
