@@ -280,15 +280,17 @@ def _stop_on_interrupt(interp: Any) -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    first: float | None = None
+    last: float | None = None  # when the last press was taken
 
     def handler(signum: int, frame: object) -> None:
-        nonlocal first
+        nonlocal last
         now = time.monotonic()
-        if first is None:
-            first = now
+        if last is not None and now - last <= DEBOUNCE_S:
+            return  # the same press, sent twice (the first or the second one)
+        first, last = last is None, now
+        if first:
             interp.stop()
-        elif now - first > DEBOUNCE_S:
+        else:
             raise KeyboardInterrupt
 
     old = signal.signal(signal.SIGINT, handler)

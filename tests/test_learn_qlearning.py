@@ -261,3 +261,5 @@ def test_with_a_step_cost_the_step_toward_the_less_negative_value_made_it():
     assert pol.judge(t(("near",), ("new",)), None) is None  # 0 is not valued yet, not better
     assert pol.judge(t(("near",), ("end",), terminal=True, reason="plant"), None) is False  # fell
     assert pol.judge(t(("near",), ("goal",), reward=0.9, terminal=True), None) is True
+    # a goal that pays only the step cost: its terminal 0 is a real value, above the state's
+    assert pol.judge(t(("near",), ("goal",), reward=-0.1, terminal=True, reason="program"), None) is True

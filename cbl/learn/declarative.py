@@ -67,8 +67,8 @@ class QPolicy:
         after = 0.0 if t.terminal else float(self.table.values(t.next_state).max())
         if before == 0.0 and after == 0.0:
             return None
-        if (before < 0.0 or after < 0.0) and (before == 0.0 or after == 0.0):
-            return None
+        if not t.terminal and (before < 0.0 or after < 0.0) and (before == 0.0 or after == 0.0):
+            return None  # (a terminal 0 is the goal's real value: reached, nothing more to pay)
         return after > before
 
     def observe(self, t: Transition) -> None:
