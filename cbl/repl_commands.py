@@ -52,7 +52,15 @@ def _load(repl: "Repl", t: Typed) -> None:
 
 def _check(repl: "Repl", t: Typed) -> None:
     _no_argument(t, ":check")
+    retried = repl.session.failed
     c = repl.session.check()
+    if retried is not None and repl.session.failed is None:  # the file that failed loads now
+        repl.say(f"loaded {retried}: {_summary(c)}")
+        if repl.session.dropped:
+            repl.say("dropped the typed declarations that no longer check: "
+                     + ", ".join(repl.session.dropped))
+        repl.session.dropped = []
+        return
     repl.say(f"ok: {_summary(c)}")
 
 

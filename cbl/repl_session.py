@@ -62,6 +62,7 @@ class Session:
         self.base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
         self.file: Path | None = None
         self.failed: str | os.PathLike | None = None  # a file that did not load, for :check
+        self.dropped: list[str] = []  # what the last :check's retried load dropped
         self.entries: list[Entry] = []
         self.checked: CheckedProgram = check_text("", ROOT, self.base_dir)
         self.inputs = 0
@@ -125,7 +126,7 @@ class Session:
     def check(self) -> CheckedProgram:
         """Check it all again (the file is read anew; one that failed to load is tried again)."""
         if self.file is None and self.failed is not None:
-            self.load(self.failed)
+            self.dropped = self.load(self.failed)
             return self.checked
         self.checked = self._check(self.file, self.entries)
         return self.checked

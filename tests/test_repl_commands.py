@@ -112,3 +112,15 @@ def test_record_and_scene_arguments_as_typed():
     assert "usage: :record [FILE.rrd|URL|spawn|off]" in err
     assert "cannot record to 'http://foo': not a .rrd file" in err
     assert "planar plant, scene front" in out
+
+
+def test_check_loads_the_file_that_failed_at_start_and_says_so(tmp_path):
+    f = tmp_path / "p.cbl"
+    f.write_text("robot planar\nprogram q { actions { frob } }\n")
+    out, err = io.StringIO(), io.StringIO()
+    repl = Repl(plant="planar", out=out, err=err)
+    repl.start(str(f))
+    assert "unknown program 'frob'" in err.getvalue()
+    f.write_text(PLANAR.read_text())
+    run_lines(repl, [":check"])
+    assert f"loaded {f}: robot planar" in out.getvalue()

@@ -127,7 +127,7 @@ def test_a_recorded_learning_run_holds_its_q_values_and_tree(tmp_path):
     rec = read_recording(path)
     q = [e for e in rec.entities if e.startswith(f"{P.LEARNING}/q/")]
     assert q, sorted(rec.entities)
-    start = rec[P.path(P.LEARNING, "q", "(XXX)")]
+    start = rec[P.path(P.LEARNING, "q", "learn_reach_touch", "(XXX)")]  # per program
     checked = load_program(PLANAR)
     names = [a.text for a in checked.programs["learn_reach_touch"].actions]
     assert start.values("SeriesLines:names") == [names]

@@ -73,12 +73,15 @@ class Learning:
         events.scalar(stamp, TRANSITIONS, float(len(ep.top_transitions)))
         self.values(events, stamp, states)
 
-    def values(self, events: Events, stamp: Stamp, states: Iterable[State]) -> None:
-        """The Q-values of ``states`` now: one entity per state, a series per action."""
+    def values(self, events: Events, stamp: Stamp, states: Iterable[State],
+               program: str | None = None) -> None:
+        """The Q-values of ``states`` now: one entity per state, a series per action; under
+        ``/learning/q/PROGRAM/`` when a recording holds several programs' tables (the REPL)."""
         if self.q_values is not None:
+            base = Q if program is None else P.path(Q, program)
             for s in states:
                 pairs = list(self.q_values(s))
-                events.series(stamp, P.path(Q, state_label(s)), [a for a, _ in pairs],
+                events.series(stamp, P.path(base, state_label(s)), [a for a, _ in pairs],
                               [v for _, v in pairs])
 
     def tree(self, rec: rr.RecordingStream) -> None:

@@ -185,9 +185,11 @@ class Recorder(Observer):
 
     def on_learned(self, program: str) -> None:
         """A run that learned outside an episode (the REPL's ``:run``) has ended: the Q-values
-        of the states ``program`` has visited and the procedural tree, at the time it ended."""
+        of the states ``program`` has visited (under ``/learning/q/PROGRAM``: a session may
+        run several programs that learn) and the procedural tree, at the time it ended."""
         graph = self.graphs.get(program)
-        self.learning.values(self.events, self._stamp(), list(graph.states) if graph else [])
+        self.learning.values(self.events, self._stamp(), list(graph.states) if graph else [],
+                             program)
         if self.learning.tree_text is not None:
             self.clock.stamp(self.rec)
             self.learning.tree(self.rec)
