@@ -12,11 +12,11 @@ import dataclasses
 from typing import Any
 
 from cbl.errors import CblResourceError, CblUsageError
-from cbl.robot import Robot
+from cbl.robot import PLANT_KINDS, Robot
 from cbl.runtime.params import RunParams
 from cbl.runtime.plant import Plant
 
-PLANTS = ("mujoco", "kinematic", "planar")
+PLANTS = PLANT_KINDS  # (cbl.robot: a description's plant tables are named by them)
 # each plant's rates when none is given (MujocoPlant's, cbl.sim.plant): a plan names a rate only
 # when it is another, so that a rate written out at its default is the default run
 DEFAULT_RATES: dict[str, dict[str, float]] = {"mujoco": {"physics_hz": 500.0, "control_hz": 100.0}}

@@ -21,6 +21,11 @@ PREDICATE_SYMBOLS = ("X", "-", "0", "1")
 DESCRIPTION_FILE = "robot.toml"
 
 
+# the plants whose tables a description may hold ([mujoco], effectors' mujoco = {...}); the
+# registry of plants (cbl.plants.PLANTS) is these
+PLANT_KINDS = ("mujoco", "kinematic", "planar")
+
+
 @dataclass(frozen=True)
 class TypeDef:
     name: str
@@ -242,10 +247,12 @@ class _Reader(Tables):
         from cbl.errors import did_you_mean
 
         for key, value in v.items():
-            if key in keys or (plant_tables and isinstance(value, dict)):
+            if key in keys or (plant_tables and key in PLANT_KINDS and isinstance(value, dict)):
                 continue
-            raise self.fail(f"{k}.{key}", "unknown key" + did_you_mean(key, list(keys))
-                            + (" (or a plant's table, as mujoco = {...})" if plant_tables else ""))
+            known = [*keys, *(PLANT_KINDS if plant_tables else ())]
+            raise self.fail(f"{k}.{key}", "unknown key" + did_you_mean(key, known)
+                            + (" (or a plant's table: " + ", ".join(PLANT_KINDS) + ")"
+                               if plant_tables else ""))
 
     def robot(self, raw: Mapping[str, Any], d: Path) -> Robot:
         name = self.ident(self.string(raw, "name", "name"), "name")
@@ -361,9 +368,14 @@ class _Reader(Tables):
                 if n in taken and taken[n] != kind:
                     raise self.fail(n, f"'{n}' is both a {taken[n]} and a {kind}")
                 taken[n] = kind
-        plant = {k: v for k, v in raw.items()
-                 if k not in ("name", "doc", "types", "sensors", "effectors", "classes",
-                              "features", "scenes")}
+        language = ("name", "doc", "types", "sensors", "effectors", "classes", "features", "scenes")
+        plant = {k: v for k, v in raw.items() if k not in language}
+        for k in plant:  # a misspelt [scene.front] would be a plant's table, and no scene
+            if k not in PLANT_KINDS:
+                from cbl.errors import did_you_mean
+
+                raise self.fail(k, "unknown table" + did_you_mean(k, [*language, *PLANT_KINDS])
+                                + f" (the plants' tables are {', '.join(PLANT_KINDS)})")
         return Robot(name, d, types, sensors, effectors, classes, features, scenes, plant,
                      str(raw.get("doc", "")))
 

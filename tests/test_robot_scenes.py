@@ -58,6 +58,9 @@ def test_a_robot_without_scenes_says_so_when_an_episode_needs_one():
      "key 'sensors.x_sat.mount': unknown key"),
     ('head = { type = "theta", doc', 'head = { type = "theta", coupled = "x_sat", doc',
      "key 'effectors.head.coupled': unknown key"),
+    ("[scenes.small_front]", "[scene.small_front]", "key 'scene': unknown table; did you mean scenes"),
+    ('head = { type = "theta", doc = "pan/tilt head", mujoco =', 'head = { type = "theta", doc = "pan/tilt head", mujoko =',
+     "key 'effectors.head.mujoko': unknown key; did you mean mujoco?"),
 ])
 def test_a_misspelt_key_is_an_error_not_silently_dropped(tmp_path, old, new, words):
     """A misspelt `velocity` used to give a still scene without a word."""
