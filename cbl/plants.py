@@ -38,6 +38,13 @@ def plant_problem(kind: str, robot: Robot) -> str | None:
         can = [k for k in PLANTS if isinstance(robot.plant.get(k), dict)]
         return (f"--plant {kind} cannot drive robot '{robot.name}': its description has no "
                 f"[{kind}] table" + (f" (it has {', '.join(f'[{k}]' for k in can)})" if can else ""))
+    if kind == "kinematic":  # (a model of Dexter: it needs Dexter's resources and features)
+        from cbl.kinematic.plant import _check_robot
+
+        try:
+            _check_robot(robot)
+        except CblResourceError as e:
+            return f"--plant kinematic cannot drive robot '{robot.name}': {e.message}"
     return None
 
 

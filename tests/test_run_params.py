@@ -93,3 +93,5 @@ def test_a_plant_that_cannot_drive_the_robot_says_so_before_anything_runs(tmp_pa
                                             r"description has no \[mujoco\] table \(it has \[planar\]\)"):
         make_plant("mujoco", planar)
     assert "no [planar] table (it has [mujoco])" in plant_problem("planar", dexter)
+    assert "the kinematic plant models Dexter" in plant_problem("kinematic", planar)
+    assert plant_problem("kinematic", dexter) is None
