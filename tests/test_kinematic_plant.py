@@ -265,6 +265,8 @@ def test_bad_names_and_options_are_clear_errors(plant, dexter):
     ({"palm_stiffness": -5.0}, "palm_stiffness must be > 0"),
     ({"grip_offset": -0.1}, "grip_offset must be >= 0"),
     ({"fovy": 200.0}, "fovy must be between 0 and 180 degrees"),
+    ({"fovy": "60"}, "fovy must be a number, not '60'"),  # (a TypeError before)
+    ({"held_radius": None}, "held_radius must be a number"),
 ])
 def test_an_option_out_of_its_range_is_refused(dexter, option, words):
     with pytest.raises(CblUsageError, match=words):

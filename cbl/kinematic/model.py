@@ -111,6 +111,13 @@ def _validate(m: DexterModel) -> None:
     positive = ("control_dt", "upper_arm", "forearm", "wrist_to_cp", "arm_speed", "finger_length",
                 "palm_to_cp", "fingertip_stiffness", "palm_stiffness", "hand_speed", "baseline",
                 "fovy", "near", "head_speed", "held_radius", "ball_mass", "velocity_window")
+    nonnegative = ("contact_threshold", "pixel_noise", "force_noise", "rolling_damping",
+                   "contact_damping", "motion_threshold", "midline_margin", "grip_offset",
+                   "finger_base")
+    for name in (*positive, *nonnegative, "fovy"):
+        v = getattr(m, name)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v:
+            raise CblUsageError(f"kinematic plant: {name} must be a number, not {v!r}")
     if not isinstance(m.velocity_window, int) or m.velocity_window < 1:
         raise CblUsageError("kinematic plant: velocity_window must be a whole number of ticks >= 1")
     for name in ("image_width", "image_height"):
@@ -122,7 +129,6 @@ def _validate(m: DexterModel) -> None:
     for name in positive:
         if not getattr(m, name) > 0:
             raise CblUsageError(f"kinematic plant: {name} must be > 0, not {getattr(m, name)}")
-    for name in ("contact_threshold", "pixel_noise", "force_noise", "rolling_damping", "contact_damping",
-                 "motion_threshold", "midline_margin", "grip_offset", "finger_base"):
+    for name in nonnegative:
         if not getattr(m, name) >= 0:
             raise CblUsageError(f"kinematic plant: {name} must be >= 0, not {getattr(m, name)}")
