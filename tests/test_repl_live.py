@@ -205,3 +205,17 @@ def test_a_recording_asked_for_before_the_first_scene_holds_that_scene(tmp_path)
                      ":scene hidden", ":run reach(x_sat, arm)", ":record off"])
     episodes = [str(e[0]) for e in read_recording(path)["/log/episode"].values("TextLog:text")]
     assert episodes[0] == "episode 0 begins: scene front, seed 0" and len(episodes) == 2, episodes
+
+
+def test_a_recorded_learning_run_with_a_choice_of_hands_holds_its_tree(tmp_path):
+    """On Dexter (kinematic plant) psi has arms and hands to choose from: after the runs the
+    recording holds the procedural trees as text."""
+    path = tmp_path / "tree.rrd"
+    repl = Repl(plant="kinematic", out=io.StringIO(), err=io.StringIO())
+    repl.start(str(Path(__file__).parents[1] / "programs" / "reach_touch.cbl"), record=str(path))
+    run_lines(repl, [":scene small_front", ":run reach_touch", ":scene small_right", ":run reach_touch",
+                     ":scene small_left", ":run reach_touch", ":record off"])
+    rec = read_recording(path)
+    _, docs = rec["/procedural/tree"].rows("TextDocument:text", P.TICK)
+    assert docs and "reach(x, arm)" in str(docs[-1][0])
+    assert any(e.startswith(f"{P.LEARNING}/q/reach_touch/") for e in rec.entities)
