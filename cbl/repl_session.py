@@ -109,16 +109,19 @@ class Session:
         try:
             self.checked = self._check(file, self.entries)
             dropped: list[str] = []
-        except ErrorList:
-            kept: list[Entry] = []
-            dropped = []
-            for e in self.entries:
+        except ErrorList as first:
+            kept, dropped = list(self.entries), []
+            errors: ErrorList | None = first
+            while errors is not None:  # drop the entries the errors are in, until it checks
+                bad = {err.span.file for err in errors.errors if err.span is not None}
+                going = [e for e in kept if e.label in bad] or kept  # (none named: all go)
+                dropped += [n for e in going for n in e.names]
+                kept = [e for e in kept if e not in going]
                 try:
-                    self._check(file, [*kept, e])
-                    kept.append(e)
-                except ErrorList:
-                    dropped += e.names
-            self.checked = self._check(file, kept)
+                    self.checked = self._check(file, kept)
+                    errors = None
+                except ErrorList as e:
+                    errors = e
             self.entries = kept
         self.file = file
         return dropped

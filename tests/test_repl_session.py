@@ -180,3 +180,20 @@ def test_a_file_that_failed_to_load_is_tried_again_by_check(tmp_path):
         s.load(f)
     f.write_text(PLANAR.read_text())
     assert "reach_only" in s.check().programs
+
+
+def test_a_load_drops_only_the_declarations_its_errors_are_in(tmp_path):
+    """Not those checked in the wrong order: `up` uses `lift`, which is redefined after it."""
+    s = Session()
+    s.load(PLANAR)
+    s.declare("potential lift : x -> theta = quadratic()", "<repl:1>")
+    s.declare("program up { actions { lift(x_sat, arm) } state (lift) policy { (_) => lift } }",
+              "<repl:2>")
+    s.declare("potential lift : x -> theta = quadratic(reference = 1.0)", "<repl:3>")
+    s.declare("program clash { actions { lift(x_sat, arm) } state (lift) policy { (_) => lift } }",
+              "<repl:4>")
+    other = tmp_path / "other.cbl"
+    other.write_text(PLANAR.read_text() + "\nprogram clash { actions { reach(x_sat, arm) } "
+                     "state (reach) policy { (_) => reach } }\n")
+    assert s.load(other) == ["program clash"]
+    assert "up" in s.checked.programs and "lift" in s.checked.potentials
