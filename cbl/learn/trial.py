@@ -188,12 +188,7 @@ def learner_from_policy(checked: CheckedProgram, policy: Mapping[str, Any],
                            f"'{checked.robot.name}'")
     table = None
     if policy.get("qtable") is not None:
-        table = QTable.from_json(policy["qtable"], rng, start=starting_policy(prog))
-        if table.n_actions != len(prog.actions):
-            raise CblDataError(f"the policy's Q-table has {table.n_actions} actions; "
-                               f"program '{name}' has {len(prog.actions)}")
-        _check_actions(table, prog, "the policy's Q-table")
-        _check_states(table, prog)
+        table = _loaded_table(policy["qtable"], prog, rng, "the policy's Q-table", "qtable")
     proc = None
     if policy.get("procedural") is not None and checked.robot is not None:
         proc = ProceduralPolicy.from_json(policy["procedural"], checked.robot, rng)
@@ -212,17 +207,25 @@ def learner_from_policy(checked: CheckedProgram, policy: Mapping[str, Any],
     for n in wanted:
         sub = checked.programs[n]
         if n in saved:
-            t = QTable.from_json(saved[n], _sub_rng(n), start=starting_policy(sub),
-                                 where=f"programs.{n}")
-            if t.n_actions != len(sub.actions):
-                raise CblDataError(f"the policy's Q-table of '{n}' has {t.n_actions} actions; "
-                                   f"program '{n}' has {len(sub.actions)}")
-            _check_actions(t, sub, f"the policy's Q-table of '{n}'")
-            _check_states(t, sub)
+            t = _loaded_table(saved[n], sub, _sub_rng(n), f"the policy's Q-table of '{n}'",
+                              f"programs.{n}")
         else:  # (a policy saved before programs learned as actions)
             t = new_table(sub, _sub_rng(n))
         subtables[n] = t
     return Learner(prog, table, proc, memory, subtables)
+
+
+def _loaded_table(d: Any, prog: ProgramDef, rng: np.random.Generator, what: str,
+                  where: str) -> QTable:
+    """A saved Q-table of ``prog`` (``what`` names it in errors): as many actions as the
+    program, the same ones in order, and only states the program can be in."""
+    table = QTable.from_json(d, rng, start=starting_policy(prog), where=where)
+    if table.n_actions != len(prog.actions):
+        raise CblDataError(f"{what} has {table.n_actions} actions; program '{prog.name}' has "
+                           f"{len(prog.actions)}")
+    _check_actions(table, prog, what)
+    _check_states(table, prog)
+    return table
 
 
 def _check_actions(table: QTable, prog: ProgramDef, what: str) -> None:
@@ -534,7 +537,7 @@ def trial_doc(plan: Plan, learner: Learner, records: list[EpisodeRecord], *, don
         "greedy": greedy or [],
         "policy": learner.to_policy(plan, len(records)),
     }
-    last = getattr(binder, "last_success", None) if isinstance(binder, CyclingBinder) else None
+    last = binder.last_success if isinstance(binder, CyclingBinder) else None
     if last:  # without psi, the binding that last succeeded goes first: it carries over episodes
         doc["binder"] = {"last_success": {a: [list(p) for p in b] for a, b in sorted(last.items())}}
     return doc
@@ -599,12 +602,12 @@ def load_trial(path: Path) -> dict[str, Any]:
     if "binder" in doc:
         _binder(doc["binder"], f"{where}: binder")
     for i, g in enumerate(jc.lst(doc.get("greedy", []), f"{where}: greedy")):
-        g = jc.obj(g, f"{where}: greedy[{i}]")
-        jc.string(jc.key(g, "scene", f"{where}: greedy[{i}]"), f"{where}: greedy[{i}].scene")
-        jc.boolean(jc.key(g, "goal", f"{where}: greedy[{i}]"), f"{where}: greedy[{i}].goal")
-        jc.number(jc.key(g, "reward", f"{where}: greedy[{i}]"), f"{where}: greedy[{i}].reward")
-        jc.integer(jc.key(g, "transitions", f"{where}: greedy[{i}]"),
-                   f"{where}: greedy[{i}].transitions", 0)
+        w = f"{where}: greedy[{i}]"
+        g = jc.obj(g, w)
+        jc.string(jc.key(g, "scene", w), f"{w}.scene")
+        jc.boolean(jc.key(g, "goal", w), f"{w}.goal")
+        jc.number(jc.key(g, "reward", w), f"{w}.reward")
+        jc.integer(jc.key(g, "transitions", w), f"{w}.transitions", 0)
     try:
         validate_policy(doc["policy"], "policy")
     except CblDataError as e:
