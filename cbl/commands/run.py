@@ -193,8 +193,10 @@ def _json_object(path: Path) -> dict[str, Any] | None:
 
 
 def _is_policy(path: Path) -> bool:
+    from cbl.learn.store import FORMAT
+
     doc = _json_object(path)
-    return doc is not None and doc.get("format") == "cbl-policy"
+    return doc is not None and doc.get("format") == FORMAT
 
 
 def _is_summary(path: Path) -> bool:

@@ -172,9 +172,7 @@ class Recorder(Observer):
         graph = self.graphs.get(self.program)
         self.learning.episode(self.rec, self.events, self._stamp(), result,
                               list(graph.states) if graph else [])
-        if self.learning.tree_text is not None:
-            self.clock.stamp(self.rec)
-            self.learning.tree(self.rec)
+        self._log_tree()
         msg = (f"episode {result.episode} ends: {result.result.outcome}, reward {result.reward:g} "
                f"over {len(result.top_transitions)} transitions "
                f"({reward_per_transition(result):.3f} per transition)")
@@ -190,9 +188,7 @@ class Recorder(Observer):
         graph = self.graphs.get(program)
         self.learning.values(self.events, self._stamp(), list(graph.states) if graph else [],
                              program)
-        if self.learning.tree_text is not None:
-            self.clock.stamp(self.rec)
-            self.learning.tree(self.rec)
+        self._log_tree()
         self._maybe_flush()
 
     # --- output ----------------------------------------------------------------------------
@@ -250,6 +246,12 @@ class Recorder(Observer):
 
     def _stamp(self) -> Stamp:
         return self.clock.episode, self.clock.global_tick(), self.clock.global_time()
+
+    def _log_tree(self) -> None:
+        """The procedural tree now, when it changed (Learning.tree) and the run learns one."""
+        if self.learning.tree_text is not None:
+            self.clock.stamp(self.rec)
+            self.learning.tree(self.rec)
 
     def _log_graph(self, program: str) -> None:
         self.events.graph(self._stamp(), P.path(P.POLICY, program), self._graph(program).snapshot())
