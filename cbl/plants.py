@@ -84,17 +84,16 @@ def rate_options(kind: str, physics_hz: float | None = None,
     from cbl.errors import CblPlantError
     from cbl.sim.plant import substeps
 
-    PHYSICS_HZ, CONTROL_HZ = DEFAULT_RATES["mujoco"]["physics_hz"], DEFAULT_RATES["mujoco"]["control_hz"]
-
+    defaults = DEFAULT_RATES["mujoco"]
     try:
-        substeps(PHYSICS_HZ if physics_hz is None else physics_hz,
-                 CONTROL_HZ if control_hz is None else control_hz)
+        substeps(defaults["physics_hz"] if physics_hz is None else physics_hz,
+                 defaults["control_hz"] if control_hz is None else control_hz)
     except CblPlantError as e:
         flags = " ".join(f"--{flag} {v:g}" for flag, v in given)
         raise CblUsageError(f"{flags}: {e.message}") from None
-    defaults = {"physics-hz": PHYSICS_HZ, "control-hz": CONTROL_HZ}
     # a rate given as its default is no option: the run is the default run, and resumes it
-    return tuple((flag.replace("-", "_"), float(v)) for flag, v in given if v != defaults[flag])
+    options = [(flag.replace("-", "_"), float(v)) for flag, v in given]
+    return tuple((k, v) for k, v in options if v != defaults[k])
 
 
 def run_params(kind: str, robot: Robot, **overrides: Any) -> RunParams:
