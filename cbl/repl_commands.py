@@ -43,25 +43,23 @@ def _load(repl: "Repl", t: Typed) -> None:
     path = _path(_needs(t, ":load FILE"))
     if not Path(path).is_file():
         raise CblUsageError(f"no such file: {path}")
+    _loaded(repl, path)
+
+
+def _loaded(repl: "Repl", path: str | os.PathLike) -> None:
+    """Load ``path`` and say what it holds, and which typed declarations it made go."""
     dropped = repl.session.load(path)
-    c = repl.session.checked
-    repl.say(f"loaded {path}: {_summary(c)}")
+    repl.say(f"loaded {path}: {_summary(repl.session.checked)}")
     if dropped:
         repl.say(f"dropped the typed declarations that no longer check: {', '.join(dropped)}")
 
 
 def _check(repl: "Repl", t: Typed) -> None:
     _no_argument(t, ":check")
-    retried = repl.session.failed
-    c = repl.session.check()
-    if retried is not None and repl.session.failed is None:  # the file that failed loads now
-        repl.say(f"loaded {retried}: {_summary(c)}")
-        if repl.session.dropped:
-            repl.say("dropped the typed declarations that no longer check: "
-                     + ", ".join(repl.session.dropped))
-        repl.session.dropped = []
+    if repl.session.file is None and repl.session.failed is not None:
+        _loaded(repl, repl.session.failed)  # the file that failed at start, tried again
         return
-    repl.say(f"ok: {_summary(c)}")
+    repl.say(f"ok: {_summary(repl.session.check())}")
 
 
 def _scene(repl: "Repl", t: Typed) -> None:

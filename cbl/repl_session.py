@@ -62,7 +62,6 @@ class Session:
         self.base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
         self.file: Path | None = None
         self.failed: str | os.PathLike | None = None  # a file that did not load, for :check
-        self.dropped: list[str] = []  # what the last :check's retried load dropped
         self.entries: list[Entry] = []
         self.checked: CheckedProgram = check_text("", ROOT, self.base_dir)
         self.inputs = 0
@@ -95,9 +94,9 @@ class Session:
                         tuple(d for k, d in names if k in old))
 
     def load(self, path: str | os.PathLike) -> list[str]:
-        """Load ``path`` in place of the loaded file. Each typed declaration stays when it
-        still checks with it (and with those kept before it); the others are dropped, and
-        their names returned. A file that fails is remembered: :check tries it again."""
+        """Load ``path`` in place of the loaded file. The typed declarations that the check's
+        errors are in are dropped, until the rest check with it, and their names returned. A
+        file that fails is remembered: :check tries it again."""
         try:
             load_program(path)  # the file's own errors, under the name the user gave
         except ErrorList:
@@ -129,7 +128,7 @@ class Session:
     def check(self) -> CheckedProgram:
         """Check it all again (the file is read anew; one that failed to load is tried again)."""
         if self.file is None and self.failed is not None:
-            self.dropped = self.load(self.failed)
+            self.load(self.failed)
             return self.checked
         self.checked = self._check(self.file, self.entries)
         return self.checked
