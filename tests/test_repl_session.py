@@ -159,13 +159,19 @@ def test_one_action_errors_point_into_the_command(session, action, column, words
     assert lines[1] == "    " + line
 
 
-def test_a_load_keeps_each_typed_declaration_that_still_checks(tmp_path):
-    """Only the declarations the new file breaks are dropped, not all of them."""
+def _with_lift_and_up() -> Session:
+    """The planar file and two typed declarations: potential lift, and program up using it."""
     s = Session()
     s.load(PLANAR)
     s.declare("potential lift : x -> theta = quadratic()", "<repl:1>")
     s.declare("program up { actions { lift(x_sat, arm) } state (lift) policy { (_) => lift } }",
               "<repl:2>")
+    return s
+
+
+def test_a_load_keeps_each_typed_declaration_that_still_checks(tmp_path):
+    """Only the declarations the new file breaks are dropped, not all of them."""
+    s = _with_lift_and_up()
     other = tmp_path / "other.cbl"
     other.write_text(PLANAR.read_text().replace("program reach_only", "program up"))
     dropped = s.load(other)
@@ -184,11 +190,7 @@ def test_a_file_that_failed_to_load_is_tried_again_by_check(tmp_path):
 
 def test_a_load_drops_only_the_declarations_its_errors_are_in(tmp_path):
     """Not those checked in the wrong order: `up` uses `lift`, which is redefined after it."""
-    s = Session()
-    s.load(PLANAR)
-    s.declare("potential lift : x -> theta = quadratic()", "<repl:1>")
-    s.declare("program up { actions { lift(x_sat, arm) } state (lift) policy { (_) => lift } }",
-              "<repl:2>")
+    s = _with_lift_and_up()
     s.declare("potential lift : x -> theta = quadratic(reference = 1.0)", "<repl:3>")
     s.declare("program clash { actions { lift(x_sat, arm) } state (lift) policy { (_) => lift } }",
               "<repl:4>")
