@@ -121,13 +121,14 @@ def _convert(e: UnexpectedInput, text: str, path: str, pos: int) -> CblSyntaxErr
     if tok.type != "$END":
         span = Span(path, tok.line, tok.column, tok.end_line or tok.line,
                     tok.end_column or tok.column + 1)
-    message = f"unexpected {_token_words(tok)}; expected {_expected_words(e)}"
+    expected = _expected(e)  # (the parser tries each terminal: once per error)
+    message = f"unexpected {_token_words(tok)}; expected {_expected_words(e, set(expected))}"
     radix = _radix_literal(text, pos)
     if radix:
         message += f" ('{radix}' is not a number: numbers are decimal, as 16 or 1.5e-3)"
     if str(tok) == "as" and tok.type != "NAME":
         message += " ('as' names a primitive controller, as in reach(x_sat, arm_left) as reach_l)"
-    elif tok.type != "$END" and str(tok) in KEYWORDS and "NAME" in _expected(e):
+    elif tok.type != "$END" and str(tok) in KEYWORDS and "NAME" in expected:
         message += f" ('{tok}' is a keyword and cannot be a name)"
     return CblSyntaxError(message, span, text)
 
@@ -220,9 +221,8 @@ def _token_words(tok: Token) -> str:
     return f"'{tok}'"
 
 
-def _expected_words(e: UnexpectedToken) -> str:
-    """The expected terminals as a short phrase: 'an action, a pattern or '}''."""
-    expected = _expected(e)
+def _expected_words(e: UnexpectedToken, expected: set[str]) -> str:
+    """The expected terminals (a set it may change) as a short phrase: 'an action, a pattern or '}''."""
     lead: list[str] = []
     if {"NAME", "CALLNAME"} <= expected:
         lead.append("an action")
