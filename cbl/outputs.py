@@ -37,3 +37,31 @@ def same_files(named: dict[str, Path], sources: list[Path]) -> str | None:
         if flag is not None:
             return f"{flag} {named[flag]} is a program file this run reads: it is not replaced"
     return None
+
+
+def json_object(path: Path) -> dict | None:
+    """The JSON object a file holds, or None (not readable, not JSON, not an object)."""
+    import json
+
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return None
+    return doc if isinstance(doc, dict) else None
+
+
+def is_policy_file(path: Path) -> bool:
+    """Whether ``path`` holds a CBL policy (what ``--save-policy`` may replace)."""
+    from cbl.learn.store import FORMAT
+
+    doc = json_object(path)
+    return doc is not None and doc.get("format") == FORMAT
+
+
+def policy_target_problem(path: Path) -> str | None:
+    """Why a policy cannot be saved to ``path``: :func:`output_problem`'s reasons, or a file
+    there that holds something else (an empty one, as mktemp makes, holds nothing to lose)."""
+    problem = output_problem(path)
+    if problem is None and path.is_file() and path.stat().st_size > 0 and not is_policy_file(path):
+        problem = "holds something other than a CBL policy: it is not replaced (remove it, or name another file)"
+    return problem

@@ -108,17 +108,64 @@ def _state(repl: "Repl", t: Typed) -> None:
 
 def _policy(repl: "Repl", t: Typed) -> None:
     programs = repl.session.checked.programs
-    last = repl.live.last
-    name = t.arg or (last.program if last and last.program in programs else None) \
+    words = _words(t.arg)
+    if words and words[0] in ("save", "load") and (len(words) > 1 or words[0] not in programs):
+        return _policy_file(repl, words)
+    if len(words) > 1:
+        raise CblUsageError(f"usage: {COMMANDS[':policy'].usage}")
+    current = repl.live.current
+    name = (words[0] if words else None) or (current if current in programs else None) \
         or (list(programs)[-1] if programs else None)
     if name is None:
         raise CblUsageError("no program declared yet")
     if name not in programs:
         raise CblUsageError(f"unknown program '{name}'{did_you_mean(name, list(programs))}")
-    kept = repl.live.learners.get(name)
-    learner = kept[1] if kept and kept[0] == programs[name] else None
-    for line in policy_lines(programs[name], learner):
+    for line in policy_lines(programs[name], repl.live.learned(repl.session.checked, name)):
         repl.say(line)
+
+
+def _policy_file(repl: "Repl", words: list[str]) -> None:
+    """``:policy save FILE [PROGRAM]`` and ``:policy load FILE``."""
+    checked = repl.session.checked
+    verb, rest = words[0], words[1:]
+    if verb == "load":
+        if len(rest) != 1:
+            raise CblUsageError("usage: :policy load FILE")
+        path = Path(os.path.expanduser(rest[0]))
+        if not path.is_file():
+            raise CblUsageError(f"no such file: {path}")
+        repl.say(repl.live.load_policy(checked, path))
+        return
+    if len(rest) not in (1, 2):
+        raise CblUsageError("usage: :policy save FILE [PROGRAM]")
+    path = Path(os.path.expanduser(rest[0]))
+    learning = [n for n, p in checked.programs.items() if p.learn is not None or p.procedural is not None]
+    current = repl.live.current
+    name = rest[1] if len(rest) == 2 else (current if current in learning else None)
+    if name is None:
+        raise CblUsageError("which program? :policy save FILE PROGRAM (no program that learns "
+                            "has run yet)" if learning else
+                            "no program that learns is declared: nothing to save")
+    if name not in checked.programs:
+        raise CblUsageError(f"unknown program '{name}'{did_you_mean(name, list(checked.programs))}")
+    from cbl.outputs import policy_target_problem
+
+    if any(os.path.realpath(f) == os.path.realpath(path) for f, _ in checked.sources):
+        raise CblUsageError(f"{path} is a program file of this session: it is not replaced")
+    problem = policy_target_problem(path)
+    if problem:
+        raise CblUsageError(f"{path}: {problem}")
+    repl.say(repl.live.save_policy(checked, name, path))
+
+
+def _words(arg: str) -> list[str]:
+    """An argument's words, as a shell splits them (quotes keep a path with spaces whole)."""
+    import shlex
+
+    try:
+        return shlex.split(arg)
+    except ValueError as e:  # an unclosed quote
+        raise CblUsageError(f"cannot read '{arg}': {e}") from None
 
 
 def _record(repl: "Repl", t: Typed) -> None:
@@ -189,7 +236,9 @@ COMMANDS: dict[str, Command] = {
     ":run": Command(_run, ":run PROGRAM|ACTION",
                     "run a program, or one action such as reach(x_sat, arm_left), on the plant"),
     ":state": Command(_state, ":state", "the predicates, sensors and context now"),
-    ":policy": Command(_policy, ":policy [PROGRAM]", "a program's rules and what it has learned"),
+    ":policy": Command(_policy, ":policy [PROGRAM] | save FILE [PROGRAM] | load FILE",
+                       "a program's rules and what it has learned; save it to a policy file, "
+                       "or go on from one"),
     ":record": Command(_record, ":record [FILE.rrd|URL|spawn|off]", "record the next runs to Rerun"),
     ":help": Command(_help, ":help [COMMAND]", "this help"),
     ":quit": Command(_quit, ":quit", "leave (Ctrl-D too)"),

@@ -19,6 +19,8 @@ _WORD = re.compile(r"[A-Za-z0-9_]*$")
 _COMMAND = re.compile(r"^\s*(:[A-Za-z_]*)$")
 _ARGUMENT = re.compile(r"^\s*(:[A-Za-z_]+)\s+(.*)$")
 PATH_EXTENSIONS = {":load": (".cbl",), ":record": (".rrd",)}
+POLICY_VERBS = {"save": "save what a program learned to a policy file",
+                "load": "go on from a policy file"}
 
 
 @dataclass(frozen=True)
@@ -59,6 +61,10 @@ def complete(before: str, checked: CheckedProgram, commands: Mapping[str, str],
         typed = m.group(1)
         return [Completion(c, len(typed), doc) for c, doc in commands.items() if c.startswith(typed)]
     m = _ARGUMENT.match(before)
+    if m and m.group(1) == ":policy":
+        found = _policy_file(m.group(2), checked, cwd)
+        if found is not None:
+            return found
     if m and m.group(1) in PATH_EXTENSIONS:
         return _paths(m.group(2), PATH_EXTENSIONS[m.group(1)], cwd)
     word = _WORD.search(before).group()  # type: ignore[union-attr]
@@ -68,7 +74,7 @@ def complete(before: str, checked: CheckedProgram, commands: Mapping[str, str],
     if m and m.group(1) == ":scene":
         pool = {n: d for n, d in known.items() if d == "scene"}
     elif m and m.group(1) == ":policy":
-        pool = {n: d for n, d in known.items() if d == "program"}
+        pool = {**POLICY_VERBS, **{n: d for n, d in known.items() if d == "program"}}
     elif m and m.group(1) == ":run":
         pool = {n: d for n, d in known.items() if not d.startswith(("scene", "experiment", "feature"))}
     else:
@@ -77,6 +83,21 @@ def complete(before: str, checked: CheckedProgram, commands: Mapping[str, str],
         return []
     return [Completion(n + ("(" if d.startswith("potential") and m else ""), len(word), d)
             for n, d in pool.items() if n.startswith(word) and n != word]
+
+
+def _policy_file(typed: str, checked: CheckedProgram, cwd: str | os.PathLike | None
+                 ) -> list[Completion] | None:
+    """``:policy save|load FILE``: policy files; ``:policy save FILE PROGRAM``: the programs
+    that learn. None when the argument is not one of these."""
+    m = re.match(r"(save|load)\s+(\S*)$", typed)
+    if m:
+        return _paths(m.group(2), (".json",), cwd)
+    m = re.match(r"save\s+\S+\s+([A-Za-z0-9_]*)$", typed)
+    if m:
+        return [Completion(n, len(m.group(1)), "program") for n, p in checked.programs.items()
+                if (p.learn is not None or p.procedural is not None) and n.startswith(m.group(1))
+                and n != m.group(1)]
+    return None
 
 
 def _paths(typed: str, extensions: tuple[str, ...], cwd: str | os.PathLike | None) -> list[Completion]:

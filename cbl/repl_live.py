@@ -14,11 +14,12 @@ import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from cbl.errors import CblUsageError
+from cbl.errors import CblDataError, CblUsageError
 from cbl.lang.checked import CheckedProgram, ControllerAction, ProgramDef
 from cbl.repl_printer import RunPrinter
 from cbl.robot import Robot
@@ -54,7 +55,10 @@ class Live:
         self.resets = 0
         self.memory: dict[str, Any] = {}
         self.learners: dict[str, tuple[ProgramDef, Any]] = {}
+        self.learned_on: Path | None = None  # the robot the learners and the memory are of
+        self.episodes: dict[str, int] = {}  # per learner, the runs (episodes) it learned from
         self.last: RunReport | None = None
+        self.current: str | None = None  # the program run or whose policy was loaded last
         self.record_target: str | None = None
         self.recorder: Any = None
 
@@ -100,9 +104,16 @@ class Live:
                 self.write(f"recording saved: {saved} (the robot changed)")
         self.plant, self.robot = None, None  # a plant that fails to build leaves none behind
         self.plant, self.robot = make_plant(self.plant_kind, robot), robot
+        if self.learned_on != robot.path:  # (a policy loaded for this robot before is kept)
+            self._forget(robot)
+        self.resets = 0
+
+    def _forget(self, robot: Robot) -> None:
+        """Drop what was learned: it was of another robot."""
         self.memory.clear()
         self.learners.clear()
-        self.resets = 0
+        self.episodes.clear()
+        self.learned_on = robot.path
 
     def _reset(self, scene: str | None, seed: int | None) -> str:
         seed = self.seed + self.resets if seed is None else seed
@@ -146,6 +157,8 @@ class Live:
         interp.end_episode()  # what psi learns from this run is recorded at its end
         if learner.procedural is not None:
             learner.procedural.fit()
+        if program in self.learners:
+            self.episodes[program] = self.episodes.get(program, 0) + 1
         if recorder is not None:
             recorder.on_learned(program)
             recorder.flush()
@@ -154,6 +167,8 @@ class Live:
             label = checked.programs[program].actions[0].text
             if result.transitions and result.outcome != "stopped":
                 ending = result.transitions[-1].reason
+        if not action:
+            self.current = program
         self.last = RunReport(program, label, ending, result, interp.symbols(), float(plant.time),
                               plant.status())
         return self.last
@@ -171,6 +186,64 @@ class Live:
         if prog.learn is not None or prog.procedural is not None:
             self.learners[program] = (prog, learner)
         return learner
+
+    # --- policies ---------------------------------------------------------------------------
+
+    def learned(self, checked: CheckedProgram, program: str) -> Any:
+        """The session's learner of ``program`` as declared now, or None."""
+        kept = self.learners.get(program)
+        return kept[1] if kept and kept[0] == checked.programs.get(program) else None
+
+    def save_policy(self, checked: CheckedProgram, program: str, path: Path) -> str:
+        """Save what ``program`` has learned in this session to ``path``, as ``cbl run
+        --save-policy`` does (so ``cbl run --policy`` and ``cbl query`` read it)."""
+        from cbl.learn.store import save_policy, source_hash
+
+        prog = checked.programs[program]
+        if prog.learn is None and prog.procedural is None:
+            raise CblUsageError(f"program '{program}' does not learn (no `learn`, no `procedural`): "
+                                "it has no policy to save")
+        learner = self.learned(checked, program)
+        if learner is None:
+            raise CblUsageError(f"program '{program}' has learned nothing in this session yet: "
+                                f":run {program} first, or :policy load a policy of it")
+        from cbl.learn.trial import Plan
+
+        episodes = self.episodes.get(program, 0)
+        plan = Plan(program=program, stages=(), seed=self.seed,
+                    file_hash=source_hash(dict(checked.sources).get(prog.span.file, "")))
+        doc = learner.to_policy(plan, episodes, saved_by="cbl repl")
+        save_policy(path, doc)
+        return (f"saved the policy of {program} to {path}: {_learned_text(learner, self.memory)}, "
+                f"from {episodes} run(s)")
+
+    def load_policy(self, checked: CheckedProgram, path: Path) -> str:
+        """Make a saved policy the session's learner of its program: later runs of it start
+        from it and learn on. Its sampled references become the session's."""
+        from cbl.learn.store import load_policy
+        from cbl.learn.trial import learner_from_policy
+
+        if checked.robot is None:
+            raise CblUsageError("no robot: :load the file of the program the policy is for")
+        doc = load_policy(path)
+        rng = np.random.default_rng([self.seed, len(self.learners)])
+        try:
+            learner = learner_from_policy(checked, doc, rng)
+        except CblDataError as e:
+            raise CblDataError(f"{path}: {e.message}") from None
+        program = learner.program.name
+        if self.learned_on != checked.robot.path:
+            self._forget(checked.robot)
+        replaced = program in self.learners
+        self.memory.clear()
+        self.memory.update(learner.memory)
+        learner.memory = self.memory  # one memory for the session's learners, as before
+        self.learners[program] = (checked.programs[program], learner)
+        self.episodes[program] = doc["meta"]["episodes"]
+        self.current = program
+        return (f"loaded the policy of {program} from {path}: {_learned_text(learner, self.memory)}, "
+                f"from {doc['meta']['episodes']} episode(s)"
+                + ("; it replaces what it had learned in this session" if replaced else ""))
 
     # --- recording --------------------------------------------------------------------------
 
@@ -254,6 +327,19 @@ def action_symbols(report: RunReport, checked: CheckedProgram) -> list[tuple[str
         return []
     keys = [controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, top[-1].binding)]
     return [(k, report.symbols.get(k, "X")) for k in keys]
+
+
+def _learned_text(learner: Any, memory: dict[str, Any]) -> str:
+    """'a Q-table of 7 state(s), trees for reach(x, arm), sampled references of head'."""
+    parts = []
+    if learner.table is not None:
+        parts.append(f"a Q-table of {len(learner.table.states())} state(s)")
+    models = list(getattr(learner.procedural, "models", {}) or {})
+    if learner.procedural is not None:
+        parts.append(f"trees for {', '.join(map(str, models))}" if models else "no trees yet")
+    if memory:
+        parts.append(f"sampled references of {', '.join(sorted(memory))}")
+    return ", ".join(parts) or "nothing"
 
 
 def _check_scene(robot: Robot, scene: str, prefix: str = "") -> None:

@@ -124,3 +124,86 @@ def test_check_loads_the_file_that_failed_at_start_and_says_so(tmp_path):
     f.write_text(PLANAR.read_text())
     run_lines(repl, [":check"])
     assert f"loaded {f}: robot planar" in out.getvalue()
+
+
+def test_a_learned_policy_is_saved_and_a_new_session_goes_on_from_it(tmp_path):
+    f = tmp_path / "p.json"
+    out, err, repl = session([":scene hidden", ":run learn_reach_touch", ":run learn_reach_touch",
+                              f":policy save {f}"])
+    assert err == ""
+    assert f"saved the policy of learn_reach_touch to {f}: a Q-table of " in out and "from 2 run(s)" in out
+    from cbl.learn.store import load_policy
+
+    doc = load_policy(f)  # the format `cbl run --save-policy` writes, validated
+    assert doc["meta"]["program"] == "learn_reach_touch" and doc["meta"]["episodes"] == 2
+    saved = {tuple(e["state"]) for e in doc["qtable"]["entries"]}
+    learned = repl.live.learned(repl.session.checked, "learn_reach_touch")
+    assert saved == set(learned.table.states()) and saved
+    # a new session: the policy loaded before any plant exists survives the plant's making
+    typed = "program zz { actions { reach(x_sat, arm) } state (reach) policy { (_) => reach } limit 1 }"
+    out, err, repl = session([f":policy load {f}", typed, ":scene hidden", ":policy"])
+    assert err == "" and f"loaded the policy of learn_reach_touch from {f}" in out
+    assert "program learn_reach_touch:" in out  # :policy shows the one loaded, not zz
+    assert f"learned, {len(saved)} state(s) seen (greedy action, Q):" in out
+    out, err, repl = session([f":policy load {f}", ":scene front", ":run learn_reach_touch",
+                              f":policy save {f}"])
+    assert err == "" and "from 3 run(s)" in out  # it learned on from the two saved runs
+
+
+def test_cbl_run_reads_a_policy_the_repl_saved(tmp_path):
+    f = tmp_path / "p.json"
+    session([":scene front", ":run learn_reach_touch", f":policy save {f} learn_reach_touch"])
+    from cbl.cli import main
+
+    assert main(["run", str(PLANAR), "--program", "learn_reach_touch", "--plant", "planar",
+                 "--policy", str(f), "--greedy", "--episodes", "1", "--no-record",
+                 "--progress", str(tmp_path / "p.progress.json")]) == 0
+
+
+def test_policy_files_that_cannot_be_saved_or_loaded_are_refused(tmp_path):
+    other = tmp_path / "notes.json"
+    other.write_text('{"mine": 1}')
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "cbl-policy", "version": 2}')
+    out, err, repl = session([f":policy save {tmp_path}/a.json",  # which program?
+                              f":policy save {tmp_path}/a.json learn_reach_touch",  # nothing yet
+                              f":policy save {tmp_path}/a.json reach_touch",  # does not learn
+                              ":scene front", ":run learn_reach_touch",
+                              f":policy save {other}", f":policy save {PLANAR} learn_reach_touch",
+                              f":policy save {tmp_path}/no/such/a.json", f":policy save {tmp_path}",
+                              f":policy load {bad}", f":policy load {tmp_path}/none.json",
+                              ":policy save", ":policy load", ":policy load a b", ":policy a b"])
+    lines = err.splitlines()
+    assert lines.pop(0) == ("error: which program? :policy save FILE PROGRAM (no program that "
+                            "learns has run yet)")
+    assert lines[0] == ("error: program 'learn_reach_touch' has learned nothing in this session "
+                        "yet: :run learn_reach_touch first, or :policy load a policy of it")
+    assert lines[1].startswith("error: program 'reach_touch' does not learn")
+    assert lines[2] == (f"error: {other}: holds something other than a CBL policy: it is not "
+                        "replaced (remove it, or name another file)")
+    assert lines[3] == f"error: {PLANAR} is a program file of this session: it is not replaced"
+    assert "does not exist" in lines[4] and "is a folder" in lines[5]
+    assert lines[6].startswith(f"error: {bad}: ") and "meta" in lines[6]
+    assert lines[7] == f"error: no such file: {tmp_path}/none.json"
+    assert lines[8:] == ["error: usage: :policy save FILE [PROGRAM]", "error: usage: :policy load FILE",
+                         "error: usage: :policy load FILE",
+                         f"error: usage: {COMMANDS[':policy'].usage}"]
+    assert other.read_text() == '{"mine": 1}' and not (tmp_path / "a.json").exists()
+    assert repl.live.learned(repl.session.checked, "learn_reach_touch") is not None
+
+
+def test_a_policy_of_another_robot_or_program_is_refused(tmp_path):
+    f = tmp_path / "p.json"
+    session([":scene front", ":run learn_reach_touch", f":policy save {f}"])
+    from cbl.learn.store import load_policy, save_policy
+
+    doc = load_policy(f)
+    doc["meta"]["robot"] = "dexter"
+    save_policy(tmp_path / "dexter.json", doc)
+    doc["meta"].update(robot="planar", program="gone")
+    save_policy(tmp_path / "gone.json", doc)
+    _, err, _ = session([f":policy load {tmp_path}/dexter.json", f":policy load {tmp_path}/gone.json"])
+    assert err.splitlines() == [
+        f"error: {tmp_path}/dexter.json: the policy was learned on robot 'dexter'; this program "
+        "runs on 'planar'",
+        f"error: {tmp_path}/gone.json: the policy is for program 'gone', which this file does not declare"]

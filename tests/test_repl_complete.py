@@ -43,7 +43,8 @@ def test_commands(checked):
 
 def test_arguments(checked):
     assert texts(":scene f", checked) == ["front", "far"]
-    assert texts(":policy ", checked)[:2] == ["saccade_track", "reach_only"]
+    assert texts(":policy ", checked)[:4] == ["save", "load", "saccade_track", "reach_only"]
+    assert texts(":policy save p.json ", checked) == ["learn_reach_touch"]  # the one that learns
     run = texts(":run t", checked)
     assert "touch(" in run and "track(" in run and "theta" in run  # types too: reach(theta, ...)
     assert texts(":run reach(x_sat, ar", checked) == ["arm"]
@@ -58,6 +59,9 @@ def test_declarations_get_keywords_and_names(checked):
 def test_paths(checked, tmp_path):
     (tmp_path / "a.cbl").write_text("")
     (tmp_path / "b.rrd").write_text("")
+    (tmp_path / "c.json").write_text("")
+    assert texts(":policy load ", checked, tmp_path) == ["c.json"]
+    assert texts(":policy save c", checked, tmp_path) == ["c.json"]
     (tmp_path / "sub").mkdir()
     (tmp_path / ".hidden.cbl").write_text("")
     assert texts(":load ", checked, tmp_path) == ["a.cbl", "sub/"]

@@ -175,7 +175,9 @@ def _check_files(args, checked, progress: Path) -> None:
                    "from, and a stopped run could not --resume from it: save to another file")
     if problem:
         raise CblUsageError(problem)
-    for flag, kind, ours in (("--save-policy", "a CBL policy", _is_policy),
+    from cbl.outputs import is_policy_file
+
+    for flag, kind, ours in (("--save-policy", "a CBL policy", is_policy_file),
                              ("--summary", "a cbl run summary", _is_summary)):
         path = named.get(flag)
         # (an empty file, as mktemp makes, holds nothing to lose)
@@ -184,23 +186,10 @@ def _check_files(args, checked, progress: Path) -> None:
                                 "replaced (remove it, or name another file)")
 
 
-def _json_object(path: Path) -> dict[str, Any] | None:
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError, RecursionError):
-        return None
-    return doc if isinstance(doc, dict) else None
-
-
-def _is_policy(path: Path) -> bool:
-    from cbl.learn.store import FORMAT
-
-    doc = _json_object(path)
-    return doc is not None and doc.get("format") == FORMAT
-
-
 def _is_summary(path: Path) -> bool:
-    doc = _json_object(path)
+    from cbl.outputs import json_object
+
+    doc = json_object(path)
     return doc is not None and isinstance(doc.get("episodes"), list)
 
 
