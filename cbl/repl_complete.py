@@ -18,6 +18,7 @@ from cbl.lang.grammar import KEYWORDS
 _WORD = re.compile(r"[A-Za-z0-9_]*$")
 _COMMAND = re.compile(r"^\s*(:[A-Za-z_]*)$")
 _ARGUMENT = re.compile(r"^\s*(:[A-Za-z_]+)\s+(.*)$")
+_CALL = re.compile(r"(?<![A-Za-z0-9_])([A-Za-z_][A-Za-z0-9_]*)\(\s*([A-Za-z0-9_]+\s*,\s*)?([A-Za-z0-9_]*)$")
 PATH_EXTENSIONS = {":load": (".cbl",), ":record": (".rrd",)}
 POLICY_VERBS = {"save": "save what a program learned to a policy file",
                 "load": "go on from a policy file"}
@@ -47,6 +48,22 @@ def names(checked: CheckedProgram) -> dict[str, str]:
     return out
 
 
+def slot_names(checked: CheckedProgram, potential: str, position: int) -> dict[str, str]:
+    """What may stand in argument ``position`` of ``potential(s, e)`` (LANGUAGE.md s.7.3): the
+    type itself (an open slot), the sensors (0) or effectors (1) of its input or output type,
+    and the classes of those."""
+    robot, pot = checked.robot, checked.potentials[potential]
+    if robot is None:
+        return {}
+    type_, kind = (pot.cit, "sensor") if position == 0 else (pot.cot, "effector")
+    pool = robot.sensors if position == 0 else robot.effectors
+    out = {type_: "type"} if type_ in robot.types else {}
+    out.update({n: f"{kind} {type_}" for n, r in pool.items() if r.type == type_})
+    out.update({n: "class {" + ", ".join(m) + "}" for n, m in robot.classes.items()
+                if m and all(x in pool and pool[x].type == type_ for x in m)})
+    return out
+
+
 def lexer_kinds(checked: CheckedProgram) -> dict[str, str]:
     """Names -> the highlighting kind of :func:`cbl.repl_lexer.tokens`."""
     return {n: meta.split()[0] if meta.split()[0] in ("potential", "program") else "resource"
@@ -70,6 +87,11 @@ def complete(before: str, checked: CheckedProgram, commands: Mapping[str, str],
     word = _WORD.search(before).group()  # type: ignore[union-attr]
     if m and m.group(1) == ":help":
         return [Completion(c[1:], len(word), d) for c, d in commands.items() if c[1:].startswith(word)]
+    call = _CALL.search(before)
+    if call and call.group(1) in checked.potentials and checked.robot is not None and \
+            (word or (m and m.group(1) == ":run")):
+        slot = slot_names(checked, call.group(1), 1 if call.group(2) else 0)
+        return [Completion(n, len(word), d) for n, d in slot.items() if n.startswith(word) and n != word]
     known = names(checked)
     if m and m.group(1) == ":scene":
         pool = {n: d for n, d in known.items() if d == "scene"}

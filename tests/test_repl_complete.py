@@ -50,6 +50,17 @@ def test_arguments(checked):
     assert texts(":run reach(x_sat, ar", checked) == ["arm"]
 
 
+def test_a_potentials_arguments_are_only_what_checks_there(checked):
+    # reach : x -> theta; touch : f -> theta (LANGUAGE.md s.7.3: the sensor of the input type,
+    # the effector of the output type, the type itself, or a class of those)
+    assert texts(":run reach(", checked) == ["x", "x_sat"]
+    assert texts(":run touch(f", checked) == ["f_hand"] and "f_hand" in names(checked)
+    assert texts(":run reach(x_sat, ", checked) == ["theta", "arm", "hand", "head"]
+    assert texts(":run saccade(theta_head, h", checked) == ["hand", "head"]  # not a sensor
+    assert texts("    actions { touch(f, hand) <| reach(x", checked) == ["x_sat"]
+    assert texts("    actions { reach(", checked) == []  # in a declaration, only once typed
+
+
 def test_declarations_get_keywords_and_names(checked):
     assert texts("pro", checked) == ["procedural", "program"]
     assert texts("    actions { saccade_track  track(q_", checked) == ["q_sat"]
