@@ -169,14 +169,21 @@ def run_prompt(repl: Repl, session: Any = None) -> int:
             repl.say(why)
         session = make_session(repl, history)
     while not repl.done:
+        history = getattr(session, "history", None)
+        settle = history.settle if hasattr(history, "settle") else (lambda pending: None)
         try:
-            line = session.prompt(repl.prompt)
+            text = session.prompt(repl.prompt)
         except KeyboardInterrupt:  # Ctrl-C clears the line (and an unfinished block)
+            settle(False)  # (the block's lines so far are one entry, to recall and finish)
             repl.interrupt()
             continue
         except EOFError:
             break
-        repl.feed(line)
+        for line in text.split("\n"):  # a declaration recalled whole from the history
+            repl.feed(line)
+            if repl.done:
+                break
+        settle(repl.block.pending)
     repl.finish()
     return 0
 

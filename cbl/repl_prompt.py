@@ -72,6 +72,34 @@ class CblCompleter(Completer):
             yield Completion(c.text, start_position=-c.length, display_meta=c.meta)
 
 
+class BlockHistory(History):
+    """The history with a declaration typed over several lines as one entry: the lines the
+    prompt accepts are held until the REPL says the input is whole (:meth:`settle`), then
+    stored together, so Up recalls the whole declaration, which is fed line by line again."""
+
+    def __init__(self, inner: History):
+        super().__init__()
+        self.inner = inner
+        self.held: list[str] = []
+
+    def load_history_strings(self) -> Iterable[str]:
+        return self.inner.load_history_strings()
+
+    def store_string(self, string: str) -> None:
+        self.inner.store_string(string)
+
+    def append_string(self, string: str) -> None:  # (the prompt's Buffer calls it on Enter)
+        self.held.append(string)
+
+    def settle(self, pending: bool) -> None:
+        """Store the lines held as one entry unless the input goes on (``pending``)."""
+        if pending or not self.held:
+            return
+        text, self.held = "\n".join(self.held), []
+        if not self.get_strings() or self.get_strings()[-1] != text:
+            super().append_string(text)
+
+
 def history_file() -> Path:
     return Path(os.environ.get("CBL_HISTORY") or Path.home() / ".cbl_history")
 
@@ -89,6 +117,6 @@ def open_history(path: Path) -> tuple[History, str | None]:
 def prompt_session(checked: Checked, commands: dict[str, str], cwd: Callable[[], Path],
                    history: History | None = None, **kw: Any) -> PromptSession:
     """A session for the REPL; ``kw`` goes to PromptSession (``input``/``output`` in tests)."""
-    return PromptSession(history=history, lexer=CblLexer(checked),
+    return PromptSession(history=BlockHistory(history or InMemoryHistory()), lexer=CblLexer(checked),
                          completer=CblCompleter(checked, commands, cwd), style=STYLE,
                          complete_while_typing=False, **kw)

@@ -4,6 +4,8 @@ Ctrl-C clearing the line, Ctrl-D leaving, history in $CBL_HISTORY, highlighting,
 from __future__ import annotations
 
 import io
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -18,14 +20,24 @@ from cbl.repl_prompt import CblCompleter, CblLexer, history_file, open_history
 PLANAR = Path(__file__).parent / "programs" / "planar.cbl"
 
 
-def interactive(text: str, history=None) -> tuple[int, str, str, Repl]:
+def _send_later(inp, parts: list[str]) -> None:
+    for part in parts:
+        time.sleep(0.25)
+        inp.send_text(part)
+
+
+def interactive(text: str | list[str], history=None) -> tuple[int, str, str, Repl]:
     out, err = io.StringIO(), io.StringIO()
     repl = Repl(plant="planar", out=out, err=err)
     repl.start(str(PLANAR))
     with create_pipe_input() as inp:
-        inp.send_text(text)
+        parts = [text] if isinstance(text, str) else text
+        inp.send_text(parts[0])
         session = make_session(repl, history or InMemoryHistory(), input=inp, output=DummyOutput())
+        later = threading.Thread(target=_send_later, args=(inp, parts[1:]))
+        later.start()
         status = run_prompt(repl, session)
+        later.join()
     return status, out.getvalue(), err.getvalue(), repl
 
 
@@ -105,3 +117,19 @@ def test_completer_offers_session_names(repl):
     assert "reach(" in texts(":run rea") and "reach_touch" in texts(":run rea")
     assert texts("    actions { reach(x_s") == ["x_sat"]
     assert texts(":load pla") == ["planar.cbl"]
+
+
+def test_a_declaration_over_several_lines_is_one_history_entry_recalled_whole(tmp_path):
+    path = tmp_path / "hist"
+    program = "program p {\n    actions { reach(x, arm) }\n    state (reach)\n    policy { (_) => reach }\n}"
+    up = "\x1b[A"
+    # (keys sent a moment apart: the prompt loads its history as it starts)
+    status, out, err, repl = interactive([program + "\n:help\n", up, up, "\n", "\x04"],
+                                         FileHistory(str(path)))
+    assert err == "" and "defined program p" in out
+    assert "redefined program p" in out  # Up, Up, Enter: the whole program again
+    assert list(FileHistory(str(path)).load_history_strings()) == [program, ":help", program]
+    # a block left unfinished by Ctrl-C is one entry too, to recall and finish
+    path.unlink()
+    interactive("program q {\n    actions { reach(x, arm) }\x03:check\n\x04", FileHistory(str(path)))
+    assert list(FileHistory(str(path)).load_history_strings()) == [":check", "program q {"]
