@@ -134,3 +134,24 @@ def test_image_jacobian_matches_finite_differences(plant):
     assert np.allclose(J, fd, rtol=1e-4, atol=1e-3)
     # looking left (pan +) moves a target toward the right of the image; down (tilt +): up
     assert J[0, 0] > 0 and J[1, 1] < 0
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda q: np.linalg.norm(q) > 0.1),
+       st.lists(st.floats(-0.5, 0.5), min_size=2, max_size=2), st.floats(0.3, 3.0),
+       st.integers(0, 2**32 - 1))
+def test_the_image_jacobians_scalar_form_is_the_written_out_formula(q, xy, depth, seed):
+    """The hot path's M [jacr; jacp] against R^T-and-pinhole written out with numpy, at random
+    camera poses, points in front of the camera and Jacobians."""
+    rng = np.random.default_rng(seed)
+    mat = _rotation(np.asarray(q) / np.linalg.norm(q))
+    pos = rng.normal(size=3)
+    p = pos + mat @ np.array([xy[0] * depth, xy[1] * depth, -depth])  # in front: z < 0
+    jacp, jacr = rng.normal(size=(3, 2)), rng.normal(size=(3, 2))
+    f = 207.8
+    x, y, z = mat.T @ (p - pos)
+    s, r = -z, p - pos
+    skew = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+    proj = np.array([[f / s, 0.0, f * x / (s * s)], [0.0, -f / s, -f * y / (s * s)]])
+    expected = proj @ mat.T @ (skew @ jacr - jacp)
+    assert np.allclose(cam.image_jacobian(f, pos, mat, p, jacp, jacr), expected, rtol=1e-9, atol=1e-9)

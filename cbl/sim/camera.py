@@ -117,10 +117,27 @@ def image_jacobian(f: float, pos: np.ndarray, mat: np.ndarray, p: np.ndarray,
     angular velocity per joint. The camera-frame point moves as R^T ([p - c]x w - c_dot), and
     the pinhole maps that through du = f (dx / s + x dz / s^2), dv = -f (dy / s + y dz / s^2).
     """
-    x, y, z = mat.T @ (p - pos)
-    s = -z
-    r = p - pos
-    skew = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
-    dpc = mat.T @ (skew @ jacr - jacp)
-    proj = np.array([[f / s, 0.0, f * x / (s * s)], [0.0, -f / s, -f * y / (s * s)]])
-    return proj @ dpc
+    return image_jacobian_rows(f, pos, mat, p) @ np.vstack((jacr, jacp))
+
+
+def image_jacobian_rows(f: float, pos: np.ndarray, mat: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The image Jacobian's factor M (2 x 6) with d(u, v)/d joints = M [jacr; jacp]: the hot
+    path's form (the plant stacks both Jacobians in one buffer, so a tick makes one product).
+
+    With P the pinhole's 2 x 3 derivative at the camera-frame point and A = P R^T, the rows
+    are A_i [r]x = (A_i x r)^T on the angular part and -A_i on the linear one (r = p - c).
+    Scalar arithmetic: a dozen 3-vectors in numpy cost more than the sums.
+    """
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = mat.ravel().tolist()
+    px, py, pz = p.tolist()
+    cx, cy, cz = pos.tolist()
+    rx, ry, rz = px - cx, py - cy, pz - cz
+    x = m00 * rx + m10 * ry + m20 * rz
+    y = m01 * rx + m11 * ry + m21 * rz
+    s = -(m02 * rx + m12 * ry + m22 * rz)
+    a, bx, by = f / s, f * x / (s * s), f * y / (s * s)
+    a0x, a0y, a0z = a * m00 + bx * m02, a * m10 + bx * m12, a * m20 + bx * m22
+    a1x, a1y, a1z = -a * m01 - by * m02, -a * m11 - by * m12, -a * m21 - by * m22
+    return np.array([
+        [a0y * rz - a0z * ry, a0z * rx - a0x * rz, a0x * ry - a0y * rx, -a0x, -a0y, -a0z],
+        [a1y * rz - a1z * ry, a1z * rx - a1x * rz, a1x * ry - a1y * rx, -a1x, -a1y, -a1z]])

@@ -335,10 +335,11 @@ class MujocoPlant:
         pos, mat = d.cam_xpos[c.id], d.cam_xmat[c.id].reshape(3, 3)
         target = p.x if p.x is not None else pos + self.b.vision.nominal_depth * np.array(
             cam.ray(c.f, c.width, c.height, d.cam_xmat[c.id], blob.u, blob.v))
-        mujoco.mj_jac(m, d, self._jacp, self._jacr, pos, c.body)
-        dofs = self._dofs[effector]
-        return cam.image_jacobian(c.f, pos, mat, target, self._jacp.take(dofs, axis=1),
-                                  self._jacr.take(dofs, axis=1))
+        jac6 = self._jac6  # rows 0-2 the angular Jacobian, 3-5 the linear one
+        mujoco.mj_jac(m, d, jac6[3:], jac6[:3], pos, c.body)
+        cols = self._jac6_cols[effector]
+        return cam.image_jacobian_rows(c.f, pos, mat, target) @ jac6.take(self._dofs[effector],
+                                                                          axis=1, out=cols)
 
     # --- set-up -----------------------------------------------------------------------------
 
@@ -359,7 +360,7 @@ class MujocoPlant:
     def _prepare_buffers(self) -> None:
         nv = self.model.nv
         self._jacp = np.zeros((3, nv))
-        self._jacr = np.zeros((3, nv))
+        self._jac6 = np.zeros((6, nv))  # a camera's [jacr; jacp] (each half C-contiguous)
         self._view_buf = {s: np.zeros(3 if src == "stereo" else 2)  # one per sensor: memoized
                           for s, src in self.b.sources.items() if src in ("stereo", "image")}
         self._touch_read = {s: (tb.adr, np.zeros(tb.adr.size)) for s, tb in self.b.touch.items()}
@@ -385,6 +386,7 @@ class MujocoPlant:
                                  np.repeat(self.b.signs, n), xpos[site], x[3 * i:3 * i + 3])
                                 for i, site in enumerate(eb.sites)]
         self._dofs = {e: self.b.motors.dofadr[eb.motors] for e, eb in self.b.effectors.items()}
+        self._jac6_cols = {e: np.zeros((6, d.size)) for e, d in self._dofs.items()}
         self._moves_cameras = {e: bool(np.isin(eb.motors, self.b.vision.moved_by).any())
                                for e, eb in self.b.effectors.items()}
         self._constant_jac = self._constant_jacobians()
