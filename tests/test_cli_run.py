@@ -206,11 +206,15 @@ def test_output_files_never_replace_each_other_the_program_or_someone_elses_file
         (("--save-policy", "mine.json"), "--save-policy mine.json holds something other than a CBL policy"),
         (("--summary", "mine.json"), "--summary mine.json holds something other than a cbl run summary"),
     ]
+    recorded = [a for a in base if a != "--no-record"]  # the default recording, NAME.rrd
+    cases.append((("--save-policy", "learn_reach_touch.rrd"),
+                  "--save-policy and the default recording name the same file (learn_reach_touch.rrd)"))
     for extra, why in cases:
-        out = cbl(*base, *extra, cwd=tmp_path)
+        out = cbl(*(recorded if "recording" in why else base), *extra, cwd=tmp_path)
         assert out.returncode == 2 and why in out.stderr, (extra, out.stderr)
     assert planar.read_text() == source and (tmp_path / "mine.json").read_text() == '{"mine": 1}'
     assert not (tmp_path / "e.json").exists() and not (tmp_path / "x.json").exists()
+    assert not (tmp_path / "learn_reach_touch.rrd").exists()
     assert cbl(*base, "--save-policy", "p.json", cwd=tmp_path).returncode == 0
     out = cbl(*base, "--policy", "p.json", "--save-policy", "p.json", "--progress", "again.json",
               cwd=tmp_path)

@@ -98,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
         plan = replace(plan, greedy=bool(args.greedy),
                        start=source_hash(Path(args.policy).read_bytes()) if args.policy else "")
     progress = Path(args.progress or f"{name}.progress.json")
-    _check_files(args, checked, progress)
+    _check_files(args, checked, progress, name)
     from cbl.learn.lock import hold
 
     for path in (progress, *([Path(args.summary)] if args.summary else [])):  # links followed
@@ -152,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_files(args, checked, progress: Path) -> None:
+def _check_files(args, checked, progress: Path, name: str) -> None:
     """The files the run writes, all at once, before any is opened: none of them the same file
     as another or as the program's, none that holds something else replaced."""
     from cbl.outputs import same_files
@@ -167,6 +167,8 @@ def _check_files(args, checked, progress: Path) -> None:
         named["--save-policy"] = Path(args.save_policy)
     if args.record:
         named["--record"] = Path(args.record)
+    elif not (args.no_record or args.connect or args.spawn):  # (unless a viewer listens then)
+        named["the default recording"] = Path(f"{name}.rrd")
     sources = [Path(args.file), *(Path(s) for s, _ in checked.sources if Path(s).is_file())]
     problem = same_files(named, sources)
     if problem is None and args.policy and args.save_policy and \
