@@ -39,10 +39,10 @@ def plant_problem(kind: str, robot: Robot) -> str | None:
         return (f"--plant {kind} cannot drive robot '{robot.name}': its description has no "
                 f"[{kind}] table" + (f" (it has {', '.join(f'[{k}]' for k in can)})" if can else ""))
     if kind == "kinematic":  # (a model of Dexter: it needs Dexter's resources and features)
-        from cbl.kinematic.plant import _check_robot
+        from cbl.kinematic.plant import check_robot
 
         try:
-            _check_robot(robot)
+            check_robot(robot)
         except CblResourceError as e:
             return f"--plant kinematic cannot drive robot '{robot.name}': {e.message}"
     return None

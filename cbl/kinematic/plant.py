@@ -42,7 +42,7 @@ class KinematicPlant:
     """
 
     def __init__(self, robot: Robot, model: DexterModel | None = None, **options: float):
-        _check_robot(robot)
+        check_robot(robot)
         self.robot = robot
         self.model = m = model_with(model, **options)
         self.n_motor = N_MOTOR
@@ -421,7 +421,7 @@ def _unknown(kind: str, name: str, known: Mapping[str, object] | tuple[str, ...]
                             f"{did_you_mean(name, list(known))}")
 
 
-def _check_robot(robot: Robot) -> None:
+def check_robot(robot: Robot) -> None:
     for kind, names, have in (("effector", EFFECTORS, robot.effectors),
                               ("sensor", SENSORS, robot.sensors),
                               ("feature", FEATURES, robot.features)):
