@@ -149,8 +149,7 @@ class Live:
         if recorder is not None:  # this run's learner is the one the recording reads
             from cbl.record.learning import learner_views
 
-            views = learner_views(learner)
-            recorder.learning.q_values, recorder.learning.tree_text = views["q_values"], views["tree_text"]
+            recorder.read_learner(**learner_views(learner))
         interp = interpreter_for(checked, plant, learner, params=params, observers=tuple(observers))
         with _stop_on_interrupt(interp):
             result = interp.run_program(program)

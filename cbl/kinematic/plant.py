@@ -422,6 +422,7 @@ def _unknown(kind: str, name: str, known: Mapping[str, object] | tuple[str, ...]
 
 
 def check_robot(robot: Robot) -> None:
+    """CblResourceError unless ``robot`` has every effector, sensor and feature the model reads."""
     for kind, names, have in (("effector", EFFECTORS, robot.effectors),
                               ("sensor", SENSORS, robot.sensors),
                               ("feature", FEATURES, robot.features)):

@@ -181,6 +181,11 @@ class Recorder(Observer):
         self._text(f"{P.LOG}/episode", msg, _LEVEL.get(result.result.outcome, rr.TextLogLevel.WARN))
         self._maybe_flush()
 
+    def read_learner(self, q_values: QValues | None, tree_text: TreeText | None) -> None:
+        """Where the next runs' Q-values and trees come from (the REPL runs several programs
+        that learn into one recording, each with its own learner)."""
+        self.learning.q_values, self.learning.tree_text = q_values, tree_text
+
     def on_learned(self, program: str) -> None:
         """A run that learned outside an episode (the REPL's ``:run``) has ended: the Q-values
         of the states ``program`` has visited (under ``/learning/q/PROGRAM``: a session may
