@@ -49,10 +49,22 @@ class ActionIndex:
                 return None
         index = self.by_key.get(written_key(action))
         if index is None:
-            problems.add(f"action '{format_action(action)}' is not in actions", action.span)
+            written = format_action(action)
+            problems.add(f"action '{written}' is not in actions{self._nearest(written)}", action.span)
             return None
         self._check_aliases(action, problems)
         return index
+
+    def _nearest(self, written: str) -> str:
+        """'; did you mean touch(f, hand)?' for a rule's action one slip away from a listed
+        one (whole actions are long: near means closer than the names' 0.5), else the list."""
+        import difflib
+
+        listed = [format_action(a) for a in self.listed]
+        close = difflib.get_close_matches(written, listed, n=2, cutoff=0.8)
+        if close:
+            return "; did you mean " + ", ".join(close) + "?"
+        return "; listed: " + ", ".join(listed) if len(listed) <= 8 else ""
 
     def _check_aliases(self, action: ast.Action, problems: Problems) -> None:
         calls = [action] if isinstance(action, ast.Call) else [
