@@ -32,6 +32,12 @@ OK = """program p {
 CATALOGUE: list[tuple[str, str, int, int, tuple[str, ...]]] = [
     # --- 1. syntax, expected tokens named -----------------------------------------------
     ("syntax-clause", "program p { actons { } }", 1, 13, ("expected a clause", "'}'")),
+    ("syntax-character", "potential r2 : x > theta = quadratic()", 1, 18,
+     ("unexpected character '>'; expected '->'",)),
+    ("syntax-character-in-actions", "program p { actions { reach(x, arm); } }", 1, 36,
+     ("unexpected character ';'; expected an action",)),
+    ("syntax-leading-dot", "potential r3 : x -> theta = quadratic(reference = .5)", 1, 51,
+     ("expected '[', a name, a number", "(a number begins with a digit: 0.5...)")),
     ("syntax-pattern", "program p { policy { X => reach } }", 1, 22, ("expected a pattern",)),
     ("syntax-action", "program p { policy { (_) => } }", 1, 29, ("expected an action",)),
     ("syntax-eof", "program p { limit 3", 1, 20, ("end of file", "'}'")),

@@ -115,7 +115,11 @@ def _convert(e: UnexpectedInput, text: str, path: str, pos: int) -> CblSyntaxErr
         if ch in "<|":
             return CblSyntaxError(f"unexpected character '{ch}'; '<|' composes controllers",
                                   span, text)
-        return CblSyntaxError(f"unexpected character {ch!r}", span, text)
+        hint = ""
+        if ch == "." and text[pos + 1:pos + 2].isdigit():
+            hint = f" (a number begins with a digit: 0{text[pos:pos + 2]}...)"
+        return CblSyntaxError(f"unexpected character {ch!r}{_expected_here(text, pos)}{hint}",
+                              span, text)
     assert isinstance(e, UnexpectedToken)
     tok = e.token
     if tok.type != "$END":
@@ -248,6 +252,20 @@ def _expected_words(e: UnexpectedToken, expected: set[str]) -> str:
     if not words:
         return "something else"
     return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " or " + words[-1]
+
+
+def _expected_here(text: str, pos: int) -> str:
+    """'; expected ...' for a character no token begins with: what the parser, fed the tokens
+    before it, can take next (LANGUAGE.md s.7.1: the expected tokens named)."""
+    start = max((m.start() for m in _DECL_START.finditer(text, 0, pos)), default=0)
+    try:  # (from the declaration it is in: one before may be broken)
+        ip = parser().parse_interactive(text[start:pos])
+        ip.exhaust_lexer()
+        probe = UnexpectedToken(Token("$END", ""), set(), interactive_parser=ip)
+    except LarkError:  # (the text before it does not parse: nothing sure to say)
+        return ""
+    expected = _expected(probe)
+    return f"; expected {_expected_words(probe, expected)}" if expected else ""
 
 
 def _expected(e: UnexpectedToken) -> set[str]:
