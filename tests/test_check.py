@@ -57,6 +57,24 @@ def test_all_errors_reported(tmp_path):
     assert [e.span.line - PRELUDE_LINES for e in errs] == [1, 1, 2, 2, 2]
 
 
+def test_a_robot_that_cannot_be_had_is_one_error_and_the_rest_is_still_checked(tmp_path):
+    """LANGUAGE.md s.7: all errors of a file are reported. An unknown robot (or a second robot
+    line) is one error; what does not depend on the robot's names is checked as well, and its
+    names (types, features and their values) are not faulted for being unknown."""
+    body = ("potential reach : x -> theta = quadratic()\n"
+            "potential look : pixel -> theta = quadratic()\n"  # a type the robot may have
+            "program p {\n    actions { reach(x, arm) }\n    state (reach, locale)\n"
+            "    policy { (2, left) => reach }\n    limit 0\n}\n")
+    errs = errors_of("robot dextr\n" + body, tmp_path)
+    assert [(e.span.line, e.message.split(";")[0].split(":")[0]) for e in errs] == [
+        (1, "unknown robot 'dextr'"), (7, "'2' cannot stand for a predicate"),
+        (8, "limit is a positive whole number of action executions (at most 2^53)")]
+    errs = errors_of("robot dexter\nrobot dexter\n" + body.replace("pixel", "x"), tmp_path)
+    assert [e.message.split(":")[0] for e in errs] == [
+        "a file names its robot once", "'2' cannot stand for a predicate",
+        "limit is a positive whole number of action executions (at most 2^53)"]
+
+
 def test_spec_examples_check_clean(spec_text, tmp_path):
     c = check_text(spec_text, "spec.cbl", tmp_path)
     assert list(c.programs) == ["saccade_track", "reach_touch", "actions_of_s4"]

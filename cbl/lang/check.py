@@ -23,12 +23,13 @@ from cbl.lang.scope import Scope
 from cbl.robot import Robot
 
 
-def check_modules(modules: Sequence[ast.Module], robot: Robot | None, path: str
-                  ) -> tuple[CheckedProgram, list[CblError]]:
+def check_modules(modules: Sequence[ast.Module], robot: Robot | None, path: str,
+                  robot_unknown: bool = False) -> tuple[CheckedProgram, list[CblError]]:
     """Check ``modules`` (imports first, the root last) as one program. The result is only
-    meaningful when the error list is empty."""
+    meaningful when the error list is empty. ``robot_unknown``: the files name a robot that
+    could not be had; what does not depend on its names is checked all the same."""
     problems = Problems()
-    scope = Scope(robot)
+    scope = Scope(robot, robot_unknown=robot_unknown)
     decls = [d for m in modules for d in m.decls]
     _declare(decls, scope, problems)
     programs: dict[str, ProgramDef] = {}

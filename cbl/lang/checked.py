@@ -107,7 +107,8 @@ class StateItem:
 
     ``kind``: ``potential`` (that abstract action's predicate, whatever its resources),
     ``alias`` (an ``as`` name: one concrete controller), ``program`` (a sub-program's own
-    predicate) or ``feature`` (a discrete context feature's value)."""
+    predicate) or ``feature`` (a discrete context feature's value); ``unknown`` only in a
+    program whose robot could not be had (checked for its other errors, never run)."""
 
     kind: str
     name: str

@@ -98,11 +98,14 @@ class _Loader:
 
     def finish(self, root: str) -> CheckedProgram:
         if len(self.errors) == self.recovered:  # every file parsed and every import was found
+            # (a robot that cannot be had is one error; the rest is checked as if the files named
+            # none: whatever does not depend on the robot's names is still reported)
+            errors_before = len(self.errors)
             robot = self._robot()
-            if len(self.errors) == self.recovered:
-                checked, errors = check_modules([m for m, _ in self.modules], robot, root)
-                seen = {e.span for e in self.errors}  # (a number the parser refused, then 0)
-                self.errors += [e for e in errors if e.span not in seen]
+            unknown = robot is None and len(self.errors) > errors_before
+            checked, errors = check_modules([m for m, _ in self.modules], robot, root, unknown)
+            seen = {e.span for e in self.errors}  # (a number the parser refused, then 0)
+            self.errors += [e for e in errors if e.span not in seen]
         if self.errors:
             for e in self.errors:
                 if e.source is None and e.span is not None:

@@ -47,6 +47,8 @@ def _item(n: ast.Name, potentials, programs, aliases, features, scope: Scope,
         return StateItem("feature", text, features[text])
     if text in scope.potentials or text in scope.programs:
         problems.add(f"state item '{text}' does not occur in actions", n.span)
+    elif scope.robot_unknown:  # a feature of the robot, perhaps: its values are not known
+        return StateItem("unknown", text, ())
     elif scope.robot and text in scope.robot.features:
         problems.add(f"'{text}' is a continuous feature; state takes discrete features "
                      f"({words(sorted(features))})", n.span)
@@ -69,6 +71,8 @@ def check_pattern(p: ast.Pattern, items: tuple[StateItem, ...], program: str,
                          f"({', '.join(i.name for i in items)}) has {len(items)}", p.span)
         return PatternDef(symbols, p.span)
     for sym, item in zip(p.symbols, items):
+        if item.kind == "unknown":
+            continue
         allowed = (*item.values, ANY)
         if sym.text not in allowed:
             what = "a predicate" if item.kind != "feature" else f"feature {item.name}"

@@ -21,7 +21,7 @@ KINDS: dict[str, dict[str, str]] = {
 def check_potential(decl: ast.PotentialDecl, scope: Scope, problems: Problems) -> PotentialDef:
     """Always returns a definition, so later uses of the name do not cascade into errors."""
     for t in (decl.cit, decl.cot):
-        if t.text not in scope.types:
+        if t.text not in scope.types and not scope.robot_unknown:
             problems.add(f"unknown type '{t.text}'{did_you_mean(t.text, scope.types)}", t.span)
     kind = decl.kind.text
     params: dict[str, ParamValue] = {}

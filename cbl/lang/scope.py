@@ -18,6 +18,9 @@ STANDARD_TYPES = ("x", "f", "q", "theta")
 class Scope:
     robot: Robot | None
     potentials: dict[str, PotentialDef] = field(default_factory=dict)
+    # a robot was named that could not be had (unknown, unreadable): its names (types,
+    # features) are not known, so nothing is faulted for not being one of them
+    robot_unknown: bool = False
     programs: dict[str, ast.ProgramDecl] = field(default_factory=dict)
 
     @property
@@ -27,7 +30,7 @@ class Scope:
     def type_dim(self, name: str) -> int | None:
         if self.robot and name in self.robot.types:
             return self.robot.types[name].dim
-        return {"x": 3, "q": 2}.get(name) if self.robot is None else None
+        return {"x": 3, "q": 2}.get(name) if self.robot is None and not self.robot_unknown else None
 
     def discrete_features(self) -> dict[str, tuple[str, ...]]:
         if self.robot is None:
