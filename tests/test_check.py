@@ -290,3 +290,24 @@ def test_mutated_programs_raise_only_cbl_errors(spec_text, tmp_path_factory, dat
         check_text(text, "m.cbl", tmp_path_factory.getbasetemp())
     except CblError:
         pass
+
+
+def test_a_syntax_error_does_not_hide_the_other_declarations_errors(tmp_path):
+    """LANGUAGE.md s.7: all errors of a file are reported. The declarations that parsed are
+    checked beside the broken one; what only follows from the broken one is left out."""
+    text = ("robot dexter\n"
+            "potential lift : x -> theta = quadratic(\n"  # broken: runs into the next one
+            "potential press : f -> theta = quadratic(reference = 2.0)\n"
+            "program p {\n    actions { press(f, hand) lift(x, arm) }\n    state (press)\n"
+            "    policy { (_) => press }\n    limit 0\n}\n"
+            "program q {\n    actions { prss(f, hand) }\n    state (\n}\n")  # broken
+    errs = errors_of(text, tmp_path)
+    got = [(e.span.line, e.message.split(";")[0]) for e in errs]
+    assert got == [(3, "unexpected keyword 'potential'"),
+                   (8, "limit is a positive whole number of action executions (at most 2^53)"),
+                   (13, "unexpected '}'")], got  # not "unknown potential 'lift'" in p
+    assert all(e.render().startswith(f"t.cbl:{e.span.line}:{e.span.column}: error: ") for e in errs)
+    # a broken robot or import line: only the syntax errors (the rest would mislead)
+    errs = errors_of("robot\n" + text.split("\n", 1)[1].replace("quadratic(\n", "quadratic()\n", 1),
+                     tmp_path)
+    assert [e.span.line for e in errs] == [2, 13]

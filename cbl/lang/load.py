@@ -50,16 +50,23 @@ class _Loader:
         self.errors: list[CblError] = []
         self.done: set[Path] = set()
         self.stack: list[Path] = []
-        self.recovered = 0  # errors in declarations that parsed all the same
+        self.recovered = 0  # errors the checker may be run beside (the files' other errors)
+        self.hidden: set[str] = set()  # names whose declarations did not parse
+        self.unsure = False  # a robot or import line did not parse: the rest is not checked
 
     def add(self, text: str, display: str, folder: Path, real: Path | None) -> None:
         self.sources[display] = text
         try:
             module = parse(text, display)
-        except Unchecked as e:  # it parsed: its declarations are checked for the other errors
+        except Unchecked as e:  # what parsed is checked for the other errors
             self.errors += e.errors
             self.recovered += len(e.errors)
             module = e.module
+            for keyword, name in e.broken:
+                if name is None:  # (a robot or import line, or what no name says)
+                    self.unsure = True
+                else:
+                    self.hidden.add(name)
         except ErrorList as e:
             self.errors += e.errors
             return
@@ -97,7 +104,7 @@ class _Loader:
             self.add(text, display, target.parent, target)
 
     def finish(self, root: str) -> CheckedProgram:
-        if len(self.errors) == self.recovered:  # every file parsed and every import was found
+        if len(self.errors) == self.recovered and not self.unsure:  # every import was found
             # (a robot that cannot be had is one error; the rest is checked as if the files named
             # none: whatever does not depend on the robot's names is still reported)
             errors_before = len(self.errors)
@@ -105,7 +112,10 @@ class _Loader:
             unknown = robot is None and len(self.errors) > errors_before
             checked, errors = check_modules([m for m, _ in self.modules], robot, root, unknown)
             seen = {e.span for e in self.errors}  # (a number the parser refused, then 0)
-            self.errors += [e for e in errors if e.span not in seen]
+            # an error naming a declaration that did not parse is that one's consequence
+            named = [f"'{n}'" for n in self.hidden]
+            self.errors += [e for e in errors if e.span not in seen
+                            and not any(n in e.message for n in named)]
         if self.errors:
             for e in self.errors:
                 if e.source is None and e.span is not None:

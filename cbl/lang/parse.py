@@ -15,7 +15,7 @@ from lark.exceptions import LarkError, VisitError
 
 from cbl.errors import CblError, CblSyntaxError, ErrorList, Span
 from cbl.lang import ast
-from cbl.lang.syntax import COMMENT_OR_STRING as _COMMENT_OR_STRING, parse_tree
+from cbl.lang.syntax import COMMENT_OR_STRING as _COMMENT_OR_STRING, Broken, parse_tree
 _ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\"}
 _ESCAPE = re.compile(r"\\(.)")
 
@@ -39,7 +39,11 @@ def _deepest(text: str) -> tuple[int, int]:
 
 def parse(text: str, path: str = "<string>") -> ast.Module:
     """Parse one file's text. Raises :class:`ErrorList` of :class:`CblSyntaxError`."""
-    tree = parse_tree(text, path)
+    broken: Broken | None = None
+    try:
+        tree = parse_tree(text, path)
+    except Broken as e:  # the declarations that parsed are built, to be checked for the rest
+        tree, broken = e.tree, e
     builder = _ToAst(path)
     try:
         decls = builder.transform(tree)
@@ -52,21 +56,25 @@ def parse(text: str, path: str = "<string>") -> ast.Module:
     except LarkError as e:
         raise CblSyntaxError(f"internal parser error: {e}") from e
     module = ast.Module(decls, comments(text, path), path, Span(path, 1, 1))
+    for err in builder.errors:
+        err.source = text
+    if broken is not None:
+        raise Unchecked([*broken.errors, *builder.errors], module, tuple(broken.broken))
     if builder.errors:
-        for err in builder.errors:
-            err.source = text
         raise Unchecked(builder.errors, module)
     return module
 
 
 class Unchecked(ErrorList):
-    """Errors the parser found in declarations it could still build (a clause written twice:
-    the first is kept); ``module`` holds them, so that checking them can report the rest of
-    the file's errors too (LANGUAGE.md s.7: all errors of a file)."""
+    """Errors the parser found, with the declarations it could still build (a clause written
+    twice: the first is kept; a broken declaration: left out), so that checking them can
+    report the rest of the file's errors too (LANGUAGE.md s.7: all errors of a file).
+    ``broken``: what the declarations left out were, (keyword, name or None) each."""
 
-    def __init__(self, errors, module: ast.Module):
+    def __init__(self, errors, module: ast.Module, broken: tuple[tuple[str, str | None], ...] = ()):
         super().__init__(errors)
         self.module = module
+        self.broken = broken
 
 
 def comments(text: str, path: str = "<string>") -> tuple[ast.Comment, ...]:

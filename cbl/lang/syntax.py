@@ -32,9 +32,21 @@ _WORDS = {
 }
 
 
+class Broken(ErrorList):
+    """Syntax errors, with the tree of the declarations that parsed (the broken ones blanked
+    out) and what the broken ones were: ``(keyword, name)`` each, the name None where it was
+    not written (LANGUAGE.md s.7: the others are checked for the file's other errors)."""
+
+    def __init__(self, errors: list[CblError], tree: Tree, broken: list[tuple[str, str | None]]):
+        super().__init__(errors)
+        self.tree, self.broken = tree, broken
+
+
 def parse_tree(text: str, path: str) -> Tree:
-    """Parse ``text``; raise :class:`ErrorList` holding a located error per broken declaration."""
+    """Parse ``text``; raise :class:`Broken` holding a located error per broken declaration
+    (or :class:`ErrorList` when no declaration could be kept apart)."""
     errors: list[CblError] = []
+    broken: list[tuple[str, str | None]] = []
     work = text
     while True:
         try:
@@ -44,14 +56,36 @@ def parse_tree(text: str, path: str) -> Tree:
             pos = _position(e, work)
             errors.append(_convert(e, text, path, pos))
             if len(errors) >= MAX_ERRORS:
-                break
-            work = _blank_declaration(work, pos)
+                raise ErrorList(errors) from None
+            start, end = _declaration_at(work, pos)
+            broken += _declared_in(work, start, end)
+            work = work[:start] + re.sub(r"[^\n]", " ", work[start:end]) + work[end:]
         except LarkError as e:  # defensive: any other lark failure is still a syntax error
             errors.append(CblSyntaxError(f"cannot parse: {e}", Span(path, 1, 1), text))
-            break
+            raise ErrorList(errors) from None
     if errors:
-        raise ErrorList(errors)
+        raise Broken(errors, tree, broken)
     return tree
+
+
+_DECLARED = re.compile(r"[ \t]*(" + "|".join(DECLARATION_KEYWORDS) + r")\b(?:[ \t]+([A-Za-z_][A-Za-z0-9_]*))?")
+
+
+def _declared_in(text: str, start: int, end: int) -> list[tuple[str, str | None]]:
+    """What the declarations beginning in ``text[start:end]`` declare: (keyword, name). Text
+    before any declaration counts as one with no keyword and no name."""
+    out: list[tuple[str, str | None]] = []
+    starts = [m.start() for m in _DECL_START.finditer(text, start, end)]
+    if not starts or starts[0] > start and text[start:starts[0]].strip():
+        out.append(("", None))
+    for s in starts:
+        m = _DECLARED.match(text, s)
+        if m is None:
+            out.append(("", None))
+            continue
+        keyword, name = m.group(1), m.group(2)
+        out.append((keyword, name if keyword in ("potential", "program", "experiment") else None))
+    return out
 
 
 def ends_too_soon(text: str) -> bool:
@@ -85,14 +119,19 @@ def _end_of_code(text: str) -> int:
     return end
 
 
-def _blank_declaration(text: str, pos: int) -> str:
+def _declaration_at(text: str, pos: int) -> tuple[int, int]:
+    """The span of the declaration the error at ``pos`` is in, to blank it out."""
     starts = [m.start() for m in _DECL_START.finditer(text)]
+    here = max((s for s in starts if s <= pos), default=None)
+    if here is not None and not text[here:pos].strip():  # the error is where one begins: the
+        before = max((s for s in starts if s < here), default=0)  # one before ran into it
+        if before < here and text[before:here].strip():
+            return before, here
     start = max((s for s in starts if s < pos), default=0)
     end = min((s for s in starts if s > pos), default=len(text))
     if start == end:
         end = len(text)
-    middle = re.sub(r"[^\n]", " ", text[start:end])
-    return text[:start] + middle + text[end:]
+    return start, end
 
 
 def _line_col(text: str, pos: int) -> tuple[int, int]:
