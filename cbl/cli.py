@@ -65,17 +65,27 @@ def main(argv: list[str] | None = None) -> int:
         return 3
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line, naming the command and where its usage is."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}; see {self.prog} --help\n")
+
+
 def _dispatch(argv: list[str]) -> int:
     chosen = next((a for a in argv if not a.startswith("-")), None)
     names = (chosen,) if chosen in COMMANDS else COMMANDS
     parser = _parser({n: _module(n) for n in names})
     try:
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
+        if extra:  # said by the command's own parser: `cbl learn: error: ...`
+            sub = parser._cbl_commands.get(getattr(args, "command", None), parser)  # type: ignore[attr-defined]
+            sub.error(f"unrecognized arguments: {' '.join(extra)}")
     except SystemExit as e:  # argparse: --help, --version (0) or a usage error (2)
         return int(e.code or 0)
     if args.command is None:
-        parser.print_usage(sys.stderr)
-        print("cbl: error: name a command: " + ", ".join(COMMANDS), file=sys.stderr)
+        print("cbl: error: name a command: " + ", ".join(COMMANDS) + "; see cbl --help",
+              file=sys.stderr)
         return 2
     return int(args.run(args))
 
@@ -85,8 +95,8 @@ def _module(name: str) -> ModuleType:
 
 
 def _parser(modules: dict[str, ModuleType]) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="cbl", description="CBL, the Control Basis Language.")
+    parser = _Parser(prog="cbl", description="CBL, the Control Basis Language.")
+    parser._cbl_commands = {}  # type: ignore[attr-defined]
     parser.add_argument("--version", action="version", version=f"cbl {__version__}")
     parser.add_argument("--debug", action="store_true",
                         help="show Python tracebacks instead of short error messages")
@@ -99,6 +109,7 @@ def _parser(modules: dict[str, ModuleType]) -> argparse.ArgumentParser:
                        help=argparse.SUPPRESS)
         module.add_arguments(p)
         p.set_defaults(run=module.run)
+        parser._cbl_commands[name] = p  # type: ignore[attr-defined]
     return parser
 
 

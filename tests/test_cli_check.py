@@ -200,3 +200,20 @@ def test_a_file_name_the_system_refuses_is_one_line(tmp_path):
                          capture_output=True, text=True)
     assert out.returncode == 1 and out.stderr.startswith("cbl: error: ")
     assert "name too long" in out.stderr.lower() and "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["learn", "x.cbl", "--jobs", "abc", "--out", "o"], "cbl learn: error: argument --jobs: invalid int value: 'abc'"),
+    (["learn", "x.cbl"], "cbl learn: error: the following arguments are required: --out"),
+    (["learn", "x.cbl", "--out", "o", "--bogus"], "cbl learn: error: unrecognized arguments: --bogus"),
+    (["run", "x.cbl", "--plant", "foo"], "cbl run: error: argument --plant: invalid choice: 'foo'"),
+    (["query", "p.json"], "cbl: error: name the action: cbl query POLICY ACTION [FEATURE=VALUE ...]"),
+    (["frob"], "cbl: error: argument COMMAND: invalid choice: 'frob'"),
+    ([], "cbl: error: name a command: check, fmt, run, learn, query, repl, view"),
+])
+def test_a_bad_flag_is_one_line_naming_the_command(argv, says, capsys):
+    """A bad flag is a one-line reason and exit 2 (argparse printed its usage block first, and
+    an unknown flag of a command was said by the top-level parser)."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(says), err
