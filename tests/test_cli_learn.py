@@ -167,7 +167,7 @@ def test_the_top_policy_answers_query_when_the_last_condition_learns_no_tree(tmp
     staged's, with its tree, so `cbl query DIR/policy.json` works as the README says."""
     root = Path(__file__).resolve().parents[1]
     out = tmp_path / "o"
-    (out).mkdir()
+    (out / "trials").mkdir(parents=True)  # a folder of an earlier cbl learn run
     (out / "tree.txt").write_text("an earlier run's\n")
     run = subprocess.run([sys.executable, "-m", "cbl.cli", "learn", str(root / "programs" / "experiments.cbl"),
                           "--experiment", "staged", "--experiment", "flat", "--trials", "1",
@@ -242,3 +242,48 @@ def test_a_plant_that_cannot_drive_the_robot_is_one_line_before_any_trial(tmp_pa
         "cbl: error: --plant planar cannot drive robot 'dexter': its description has no [planar] "
         "table (it has [mujoco])"], out.stderr
     assert not (tmp_path / "o" / "trials").exists()
+
+
+def test_learn_refuses_to_replace_files_it_did_not_write_or_reads(tmp_path):
+    """Before any trial runs: a file of someone else's under a report file's name, the program
+    (or an import) and the --reference are never replaced; an unreadable trial file is kept;
+    an empty --out is refused. Exit 2, and every file as it was."""
+    import shutil
+
+    root = Path(__file__).resolve().parents[1]
+    progs = tmp_path / "progs"
+    shutil.copytree(root / "programs", progs)
+    base = [sys.executable, "-m", "cbl.cli", "learn", str(progs / "experiments.cbl"), "--experiment",
+            "concurrent", "--trials", "1", "--episodes", "2", "--plant", "kinematic"]
+
+    def learn(*extra):
+        return subprocess.run([*base, *extra], capture_output=True, text=True, timeout=300)
+
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "policy.json").write_text('{"my": "notes"}')
+    (mine / "tree.txt").write_text("notes\n")
+    r = learn("--out", str(mine))
+    assert r.returncode == 2 and "holds policy.json, tree.txt, which cbl learn did not write" in r.stderr
+    assert (mine / "policy.json").read_text() == '{"my": "notes"}' and not (mine / "trials").exists()
+    r = learn("--out", str(progs))  # the programs' folder: its experiments.cbl is not at risk,
+    assert r.returncode == 0, r.stderr  # but a report file named as a program file would be
+    shutil.copy(progs / "experiments.cbl", progs / "policy.txt")
+    r = subprocess.run([*base[:4], str(progs / "policy.txt"), *base[5:], "--out", str(progs)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "the report's policy.txt would replace" in r.stderr, r.stderr
+    assert (progs / "policy.txt").read_text() == (progs / "experiments.cbl").read_text()
+    done = tmp_path / "done"
+    assert learn("--out", str(done)).returncode == 0
+    curves = (done / "curves.csv").read_text()
+    r = learn("--out", str(done), "--reference", str(done / "curves.csv"))
+    assert r.returncode == 2 and "the report's curves.csv would replace" in r.stderr
+    assert (done / "curves.csv").read_text() == curves
+    trial = done / "trials" / "concurrent" / "trial-000.json"
+    trial.write_text(trial.read_text()[:300])
+    r = learn("--out", str(done))
+    assert r.returncode == 2 and "1 trial file(s) that cannot be read: concurrent/trial-000.json" in r.stderr
+    assert len(trial.read_text()) == 300
+    r = learn("--out", "")
+    assert r.returncode == 2 and r.stderr.strip() == (
+        "cbl: error: --out names no folder: give one (it is made if it does not exist)")

@@ -70,6 +70,8 @@ def run(args: argparse.Namespace) -> int:
         from cbl.learn.report import read_reference
 
         reference = read_reference(args.reference)
+    if not args.out.strip():  # ('' would be the folder the command runs in)
+        raise CblUsageError("--out names no folder: give one (it is made if it does not exist)")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise CblUsageError(f"--out {out}: not a directory (it is a file)")
@@ -81,8 +83,15 @@ def run(args: argparse.Namespace) -> int:
         raise CblUsageError(f"--out {out}: not writable")
     from cbl.learn.experiment import earlier_outputs, jobs_for, run_jobs, unfinished, unresumable
     from cbl.learn.lock import hold
+    from cbl.learn.report import report_problem
 
     hold(out / ".cbl-learn.lock", f"--out {out}")
+    reads = [Path(args.file), *(Path(f) for f, _ in checked.sources if Path(f).is_file())]
+    if args.reference:
+        reads += [Path(args.reference), Path(args.reference).parent / "summary.json"]
+    problem = report_problem(out, names, reads)
+    if problem:
+        raise CblUsageError(problem)
     all_jobs = {name: jobs_for(args.file, name, range(args.trials or checked.experiments[name].trials),
                                seed=args.seed, plant=args.plant, out=out, resume=args.resume,
                                episodes=args.episodes, explore_after=args.explore_off_after,
@@ -90,7 +99,13 @@ def run(args: argparse.Namespace) -> int:
                 for name in names}
     every = [j for js in all_jobs.values() for j in js]
     if not args.resume:  # a stopped run's trials are what --resume continues: not replaced
-        stopped = unfinished(every)
+        stopped, unreadable = unfinished(every)
+        if unreadable:
+            raise CblUsageError(f"--out {out} holds {len(unreadable)} trial file(s) that cannot "
+                                f"be read: {unreadable[0]}"
+                                + (f" and {len(unreadable) - 1} more" if len(unreadable) > 1 else "")
+                                + "; they are not replaced: remove them to start those trials "
+                                "over, or use another --out")
         if stopped:
             shown = ", ".join(stopped[:3]) + (f" and {len(stopped) - 3} more" if len(stopped) > 3 else "")
             raise CblUsageError(f"--out {out} holds {len(stopped)} unfinished trial(s) ({shown}): "

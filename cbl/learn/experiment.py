@@ -79,21 +79,23 @@ def unresumable(jobs: Iterable[TrialJob], checked: Any) -> list[str]:
     return out
 
 
-def unfinished(jobs: Iterable[TrialJob]) -> list[str]:
-    """``CONDITION/trial-NNN.json`` of each of ``jobs``' saved trials that did not finish (a
-    file that is not a trial could not go on, and is not one of them)."""
+def unfinished(jobs: Iterable[TrialJob]) -> tuple[list[str], list[str]]:
+    """``CONDITION/trial-NNN.json`` of each of ``jobs``' saved trials that did not finish, and
+    of those that cannot be read as trials (with why): neither is replaced by a new run, as
+    ``cbl run`` keeps a progress file it cannot read (an empty file holds nothing to lose)."""
     from cbl.learn.trial import load_trial
 
-    out = []
+    stopped, unreadable = [], []
     for job in jobs:
         path = Path(job.checkpoint)
-        if path.is_file():
+        if path.is_file() and path.stat().st_size > 0:
+            name = f"{path.parent.name}/{path.name}"
             try:
                 if not load_trial(path)["done"]:
-                    out.append(f"{path.parent.name}/{path.name}")
-            except CblError:
-                pass
-    return out
+                    stopped.append(name)
+            except CblError as e:
+                unreadable.append(f"{name} ({e.message.removeprefix(str(path) + ': ')})")
+    return stopped, unreadable
 
 
 def earlier_outputs(out: Path, jobs: Iterable[TrialJob], conditions: Iterable[str]) -> list[str]:

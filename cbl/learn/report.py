@@ -57,6 +57,67 @@ def read_reference(path: str) -> Reference:
     return Reference(path, _reference_curves(path), programs, optima)
 
 
+POLICY_FILES = ("policy.json", "policy.txt", "policy.dot", "policy.png", "tree.txt", "tree.png")
+TOP_FILES = ("curves.csv", "summary.json", "figure.png")
+
+
+def report_files(out: Path, conditions: Sequence[str]) -> list[Path]:
+    """Every file :func:`write_report` may write for these conditions."""
+    return [*(out / n for n in (*TOP_FILES, *POLICY_FILES)),
+            *(out / c / n for c in conditions for n in POLICY_FILES)]
+
+
+def report_problem(out: Path, conditions: Sequence[str], reads: Sequence[Path]) -> str | None:
+    """Why the report cannot be written into ``out``, checked before any trial runs: one of its
+    files is a file the run reads (the program, an import, the ``--reference``), or holds
+    something a report would not (a file of someone else's that happens to bear its name).
+    In a folder of an earlier ``cbl learn`` run (``trials/`` in it) its own files are
+    replaced; elsewhere only where they are what the report writes, or empty."""
+    import os
+
+    read = {os.path.realpath(r): r for r in reads}
+    ours = (out / "trials").is_dir()
+    strange = []
+    for f in report_files(out, conditions):
+        if not (f.is_file() or f.is_symlink()):
+            continue
+        if os.path.realpath(f) in read:
+            return (f"--out {out}: the report's {f.relative_to(out)} would replace "
+                    f"{read[os.path.realpath(f)]}, which this run reads (use another --out)")
+        if f.is_file() and f.stat().st_size and not _is_report_file(f, ours):
+            strange.append(str(f.relative_to(out)))
+    if strange:
+        shown = ", ".join(strange[:4]) + (f" and {len(strange) - 4} more" if len(strange) > 4 else "")
+        return (f"--out {out} holds {shown}, which cbl learn did not write: the report would "
+                "replace them (remove them, or name an empty or new folder)")
+    return None
+
+
+def _is_report_file(f: Path, in_a_run: bool) -> bool:
+    """Whether ``f`` holds what the report writes under its name. JSON and CSV are read; the
+    text and images of a folder that holds an earlier run's trials are taken for its own."""
+    from cbl.outputs import is_policy_file, json_object
+
+    if f.name == "policy.json":
+        return is_policy_file(f)
+    if f.name == "summary.json":
+        doc = json_object(f)
+        return doc is not None and all(isinstance(v, dict) and "trials" in v for v in doc.values())
+    if f.name == "curves.csv":
+        try:
+            with f.open(encoding="utf-8") as fh:
+                return fh.readline().strip().startswith("condition,episode,mean,spread")
+        except (OSError, UnicodeDecodeError):
+            return False
+    if f.suffix == ".png":
+        try:
+            with f.open("rb") as fh:
+                return fh.read(8) == b"\x89PNG\r\n\x1a\n" and in_a_run
+        except OSError:
+            return False
+    return in_a_run
+
+
 def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, Any]]], out: Path,
                  *, reference: Reference | None = None) -> list[Path]:
     written: list[Path] = []
