@@ -492,3 +492,46 @@ def test_a_plan_saved_naming_the_default_rate_resumes_the_default_run(tmp_path):
     with pytest.raises(CblDataError, match="another plant"):
         _check_resumable(tmp_path / "p.json", dict(base, plant={"kind": "mujoco", "physics_hz": 200.0}),
                          dict(base, plant={"kind": "mujoco"}))
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            out += [int(c) for c in (task / "children").read_text().split()]
+        except OSError:
+            pass
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_the_workers_of_a_learn_killed_with_sigkill_end_with_it(tmp_path):
+    """kill -9 of `cbl learn --jobs 2` leaves no worker running on (the lock went with the
+    parent, so a --resume was let in beside workers still writing its trial files)."""
+    if not Path("/proc/self/task").is_dir():
+        import pytest
+
+        pytest.skip("needs Linux's /proc")
+    out = tmp_path / "o"
+    experiments = Path(__file__).resolve().parents[1] / "programs" / "experiments.cbl"
+    p = cbl("learn", str(experiments), "--experiment", "concurrent", "--plant", "kinematic",
+            "--trials", "2", "--episodes", "400", "--jobs", "2", "--out", str(out), cwd=tmp_path)
+    deadline = time.time() + 120
+    workers: list[int] = []
+    while time.time() < deadline and not (workers and list(out.glob("trials/*/trial-*.json"))):
+        workers = [c for c in _children(p.pid) if "spawn_main" in
+                   Path(f"/proc/{c}/cmdline").read_text(errors="replace")]
+        time.sleep(0.05)
+    assert len(workers) == 2, workers
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait()
+    deadline = time.time() + 3  # (a trial of 400 episodes runs for minutes)
+    while time.time() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.05)
+    assert not any(_alive(w) for w in workers)

@@ -8,6 +8,7 @@ Workers load the program themselves (plain paths and values cross the process bo
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Callable, Iterable
@@ -121,6 +122,22 @@ def _safe(job: TrialJob) -> tuple[TrialJob, dict[str, Any] | None, str]:
         return job, None, "interrupted"
 
 
+def _worker_start(parent: int) -> None:
+    """A worker ends with the run that started it: killed with ``kill -9``, ``cbl learn`` could
+    not stop its workers, and they ran on, writing trial files, beside a ``--resume`` that the
+    lock (which went with the parent) let in. On Linux the kernel kills a worker whose parent
+    dies (``PR_SET_PDEATHSIG``); one whose parent is already gone ends at once."""
+    try:
+        import ctypes
+        import signal
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # (not Linux: the workers end with their trials)
+        pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+
 def run_jobs(jobs: list[TrialJob], n_jobs: int,
              on_done: Callable[[TrialJob, dict[str, Any] | None, str], None]) -> None:
     """Run ``jobs`` on ``n_jobs`` processes (1: in this process), reporting each as it ends."""
@@ -132,7 +149,7 @@ def run_jobs(jobs: list[TrialJob], n_jobs: int,
                 on_done(job, None, e.render())
         return
     ctx = mp.get_context("spawn")  # no inherited MuJoCo or Rerun state in the workers
-    with ctx.Pool(min(n_jobs, len(jobs))) as pool:
+    with ctx.Pool(min(n_jobs, len(jobs)), initializer=_worker_start, initargs=(os.getpid(),)) as pool:
         for job, doc, err in pool.imap_unordered(_safe, jobs):
             on_done(job, doc, err)
 
