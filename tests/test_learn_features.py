@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from hypothesis import given, settings, strategies as st
+
 import numpy as np
 import pytest
 
@@ -53,6 +55,29 @@ def test_unknown_or_repeated_feature():
 
 def test_split_text():
     e = FeatureEncoder.for_robot(DEXTER, ("volume", "locale"))
-    assert e.split_text(0, 0.0041) == ("volume <= 0.0041", "volume > 0.0041")
+    assert e.split_text(0, 0.0041) == ("volume < 0.0041", "volume >= 0.0041")  # (float32(0.0041) > 0.0041)
+    assert e.split_text(0, 0.0043199) == ("volume < 0.0043199", "volume >= 0.0043199")
+    assert e.split_text(0, 0.5) == ("volume <= 0.5", "volume > 0.5")
     assert e.split_text(1, 0.5) == ("locale != left", "locale = left")
     assert e.split_text(0, float("inf")) == ("volume known", "volume unknown")
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-1e6, 1e6, allow_nan=False, width=32), st.integers(1, 1000))
+def test_a_printed_threshold_decides_every_input_as_the_tree_does(a, gap):
+    """The tree casts inputs to float32 and goes left when x <= threshold (a float64, the
+    midpoint of two float32 values in sklearn). The printed test must send each float32 input
+    the same way: the largest one the text sends left goes left, the next one above goes right."""
+    import numpy as np
+
+    from cbl.learn.features import threshold_split
+
+    lo = np.float32(a)
+    hi = lo
+    for _ in range(gap):
+        hi = np.nextafter(hi, np.float32(np.inf))
+    for t in ((float(lo) + float(hi)) / 2.0, float(lo)):
+        le, text, _ = threshold_split(t)
+        p = np.float32(float(text))
+        last_left = p if le == "<=" else np.nextafter(p, np.float32(-np.inf))
+        assert float(last_left) <= t < float(np.nextafter(last_left, np.float32(np.inf)))

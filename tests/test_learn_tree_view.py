@@ -33,8 +33,8 @@ def test_agreeing_siblings_merge():
 def test_render_reads_like_figure_8():
     lines = render(policy_view(TREE, label), ENC, LABELS)
     assert lines == [
-        "volume > 0.004: reach(x_sat, arm_both) (p=0.90, n=10)",
-        "volume <= 0.004:",
+        "volume >= 0.004: reach(x_sat, arm_both) (p=0.90, n=10)",  # (float32(0.004) > 0.004)
+        "volume < 0.004:",
         "  velocity_y <= 0: reach(x_sat, arm_left) (p=0.90, n=10)",
         "  velocity_y > 0: reach(x_sat, arm_right) (p=0.80..0.90, n=20)",
     ]

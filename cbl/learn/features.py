@@ -61,8 +61,31 @@ class FeatureEncoder:
         if "=" in name and 0.0 < threshold < 1.0:  # a one-hot column
             feat, value = name.split("=", 1)
             return f"{feat} != {value}", f"{feat} = {value}"
-        t = f"{threshold:.4g}"
-        return f"{name} <= {t}", f"{name} > {t}"
+        le, t, gt = threshold_split(threshold)
+        return f"{name} {le} {t}", f"{name} {gt} {t}"
+
+
+def threshold_split(threshold: float) -> tuple[str, str, str]:
+    """A split's threshold in the fewest digits that decide as the tree does: ('<=', '0.0043199',
+    '>') or ('<', '0.0041', '>='). The tree reads its inputs as float32 and sends x left when
+    x <= threshold, so what goes left is x <= a, the largest float32 at or below the threshold,
+    which is also x < b, the next float32 above a; the shorter of the two is written. Every
+    input then goes where the text says (``:.4g`` printed 0.00432 for 0.0043199, and a context
+    at the printed value went the other way)."""
+    a = np.float32(threshold)
+    if float(a) > threshold:
+        a = np.nextafter(a, np.float32(-np.inf))
+    b = np.nextafter(a, np.float32(np.inf))
+    ta, tb = _short(a), _short(b)
+    return ("<=", ta, ">") if len(ta) <= len(tb) else ("<", tb, ">=")
+
+
+def _short(v: np.float32) -> str:
+    """A float32's shortest decimal, as a person writes it: 0 not 0.0 or -0.0, 2 not 2.0."""
+    if v == 0:
+        return "0"
+    text = str(v)
+    return text[:-2] if text.endswith(".0") else text
 
 
 def feature_columns(f: FeatureDef) -> tuple[str, ...]:
