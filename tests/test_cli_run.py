@@ -231,3 +231,48 @@ def test_a_link_given_as_an_output_stays_a_link_and_its_target_is_written(tmp_pa
     assert out.returncode == 0, out.stderr
     assert link.is_symlink() and json.loads((tmp_path / "real" / "p.json").read_text())["format"] == "cbl-policy"
 
+
+
+def test_a_viewer_that_goes_away_mid_run_loses_no_result_of_the_run(tmp_path):
+    """A live run whose viewer ends before the run does (a gRPC sink killed mid-run): the run
+    finishes, prints its report, saves its progress and summary, and says in one line that the
+    recording failed, exit 1. Before, the recorder's error at close lost the report and the
+    summary (exit 2)."""
+    import socket
+    import time
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    sink = subprocess.Popen([sys.executable, "-c", "import sys, time, rerun as rr; rr.init('sink'); "
+                             f"print(rr.serve_grpc(grpc_port={port}), flush=True); time.sleep(300)"],
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        assert sink.stdout.readline().strip() == f"rerun+http://127.0.0.1:{port}/proxy"
+        run = subprocess.Popen([sys.executable, "-m", "cbl.cli", "run", str(ROOT / "programs" / "experiments.cbl"),
+                                "--experiment", "staged", "--episodes", "150", "--plant", "kinematic",
+                                "--connect", f"rerun+http://127.0.0.1:{port}/proxy", "--summary", "s.json",
+                                "--progress", "p.json"], cwd=tmp_path, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 120
+        while time.time() < deadline and not (tmp_path / "p.json").exists():
+            time.sleep(0.05)
+        sink.kill()
+        out, err = run.communicate(timeout=300)
+    finally:
+        sink.kill()
+    assert run.returncode == 1, err
+    assert "staged: 150 episodes on kinematic" in out and "summary: s.json" in out
+    assert len(json.loads((tmp_path / "s.json").read_text())["episodes"]) == 150
+    assert json.loads((tmp_path / "p.json").read_text())["done"] is True
+    last = [line for line in err.splitlines() if line.startswith("cbl:")]
+    assert len(last) == 1 and "failed" in last[0] and "the run finished: its progress and summary are saved" in last[0]
+
+
+def test_connect_takes_a_viewers_address_not_a_file(tmp_path):
+    """--connect a.rrd wrote (and replaced) a.rrd: it is a usage error, and the file stays."""
+    (tmp_path / "a.rrd").write_bytes(b"mine")
+    out = cbl("run", str(ROOT / "programs" / "reach_touch.cbl"), "--program", "reach_touch",
+              "--episodes", "1", "--plant", "kinematic", "--connect", "a.rrd", cwd=tmp_path)
+    assert out.returncode == 2 and "--connect a.rrd: not a viewer's address" in out.stderr
+    assert (tmp_path / "a.rrd").read_bytes() == b"mine"

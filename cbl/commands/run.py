@@ -58,6 +58,12 @@ def run(args: argparse.Namespace) -> int:
             raise CblUsageError(f"--{flag.replace('_', '-')} must be at least 1, not {v}")
     for flag in ("summary", "save_policy", "progress"):
         _check_output(getattr(args, flag), "--" + flag.replace("_", "-"))
+    if args.connect is not None:
+        from cbl.record.target import kind_of
+
+        if kind_of(args.connect) != "grpc":  # (it wrote a file of that name, replacing one)
+            raise CblUsageError(f"--connect {args.connect}: not a viewer's address (rerun+http://"
+                                "HOST:PORT/proxy); to write a file, use --record FILE.rrd")
     from cbl.plants import rate_options
 
     options: dict[str, Any] = dict(rate_options(args.plant, args.physics_hz, args.control_hz))
@@ -118,6 +124,7 @@ def run(args: argparse.Namespace) -> int:
             save_policy(args.save_policy, learner.to_policy(plan, rec.episode + 1))
         bar.advance(rec)
 
+    recording_failed: CblUsageError | None = None
     try:
         with bar:
             doc = run_trial(checked, plan, plant, checkpoint=progress, resume=args.resume, params=params,
@@ -126,7 +133,10 @@ def run(args: argparse.Namespace) -> int:
     finally:
         collect.close()
         if recorder is not None:
-            recorder.close()
+            try:  # a viewer that went away: the run's own results are still reported and saved
+                recorder.close()
+            except CblUsageError as e:
+                recording_failed = e
     records = doc["records"]
     goals = sum(r["goal"] for r in records)
     rpt = [r["reward"] / r["transitions"] if r["transitions"] else 0.0 for r in records]
@@ -141,6 +151,10 @@ def run(args: argparse.Namespace) -> int:
             save_policy(args.save_policy, learner.to_policy(plan, len(records)))
         print(f"policy: {args.save_policy}")
     print(f"progress: {progress}")
+    if recording_failed is not None:
+        print(f"cbl: {recording_failed.render()} (the run finished: its progress"
+              f"{' and summary' if args.summary else ''} are saved)", file=sys.stderr)
+        return 1
     if recorder is not None:
         where = recorder.target if recorder.kind != "file" else str(Path(recorder.target).resolve())
         import shlex
