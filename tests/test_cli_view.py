@@ -124,3 +124,24 @@ def test_a_killed_cbl_view_stops_the_viewer_it_started(rrd: Path):
     while time.time() < deadline and viewer.listening("127.0.0.1", ports[1]):
         time.sleep(0.1)
     assert not viewer.listening("127.0.0.1", ports[1])
+
+
+def test_a_port_in_use_or_a_bad_bind_is_said_before_the_viewer_starts(rrd: Path):
+    """rerun said these in its own words after cbl had printed where it was serving."""
+    import socket
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        for argv, words in ((("--grpc-port", str(port)), f"--grpc-port {port} is in use on 127.0.0.1"),
+                            (("--port", str(port)), f"--port {port} is in use on 127.0.0.1")):
+            with pytest.raises(CblUsageError, match="pick another with"):
+                view.command(_args(str(rrd), "--web", *argv))
+            try:
+                view.command(_args(str(rrd), "--web", *argv))
+            except CblUsageError as e:
+                assert e.message.startswith(words), e.message
+    for bind, words in (("nosuchhost", "not an IP address"), ("192.0.2.1", "not an address of this machine")):
+        with pytest.raises(CblUsageError, match=words):
+            view.command(_args(str(rrd), "--web", "--bind", bind))

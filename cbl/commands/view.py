@@ -55,10 +55,40 @@ def command(args: argparse.Namespace) -> list[str]:
     if args.web and args.port == args.grpc_port:
         raise CblUsageError(f"--port and --grpc-port are both {args.port}: the web viewer and its "
                             "data stream need a port each")
+    _check_listen(args.bind, [("--grpc-port", args.grpc_port)]
+                  + ([("--port", args.port)] if args.web else []))
     cmd = [str(viewer_binary()), str(f), "--port", str(args.grpc_port), "--bind", args.bind]
     if args.web:
         cmd += ["--web-viewer", "--web-viewer-port", str(args.port)]
     return cmd
+
+
+def _check_listen(bind: str, ports: list[tuple[str, int]]) -> None:
+    """The viewer's address and ports, tried before it starts (and before the address is
+    printed): rerun said a port in use, or a bad --bind, in its own words after cbl had
+    printed where it was serving."""
+    import errno
+    import ipaddress
+    import socket
+
+    try:
+        family = socket.AF_INET6 if ipaddress.ip_address(bind).version == 6 else socket.AF_INET
+    except ValueError:
+        raise CblUsageError(f"--bind {bind}: not an IP address (127.0.0.1, this machine only; "
+                            "0.0.0.0, every interface)") from None
+    for flag, port in ports:
+        with socket.socket(family, socket.SOCK_STREAM) as s:
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # (as a server binds)
+            try:
+                s.bind((bind, port))
+            except OSError as e:
+                if e.errno == errno.EADDRINUSE:
+                    raise CblUsageError(f"{flag} {port} is in use on {bind} (another viewer?): "
+                                        f"pick another with {flag}") from None
+                if e.errno == errno.EADDRNOTAVAIL:
+                    raise CblUsageError(f"--bind {bind}: not an address of this machine") from None
+                raise CblUsageError(f"{flag} {port}: cannot listen on {bind}: "
+                                    f"{e.strerror or e}") from None
 
 
 def run(args: argparse.Namespace) -> int:
