@@ -31,12 +31,26 @@ def records(progress: Path) -> list[dict]:
     return json.loads(progress.read_text())["records"]
 
 
+def _first_ticks(path: Path) -> dict[int, tuple[int, float]]:
+    """Each recorded episode's first (tick, sim_time), over every per-tick row."""
+    first: dict[int, tuple[int, float]] = {}
+    for entity in read_recording(path).entities.values():
+        for ch in entity.chunks:
+            if {"tick", "episode", "sim_time"} <= set(ch.times):
+                for e, t, st in zip(ch.times["episode"], ch.times["tick"], ch.times["sim_time"]):
+                    key = int(e)
+                    first[key] = min(first.get(key, (int(t), round(float(st), 6))),
+                                     (int(t), round(float(st), 6)))
+    return first
+
+
 def test_killed_run_resumes_with_the_same_results(tmp_path):
     """... and its summary holds every episode, as the uninterrupted run's, while the recording
     of the killed run is kept as it was and the resumed episodes go to a recording of their own."""
     episodes = 30
     whole = tmp_path / "whole.json"
-    p = cbl(*run_args(whole, episodes, "--no-record", "--summary", "whole-summary.json"), cwd=tmp_path)
+    p = cbl(*run_args(whole, episodes, "--record", "whole.rrd", "--summary", "whole-summary.json"),
+            cwd=tmp_path)
     assert p.wait(timeout=300) == 0, p.stderr.read()
     expected = records(whole)
     assert len(expected) == episodes
@@ -66,7 +80,10 @@ def test_killed_run_resumes_with_the_same_results(tmp_path):
     assert p.wait(timeout=300) == 0, p.stderr.read()
     assert records(cut) == expected
     assert (tmp_path / "cut.rrd").read_bytes() == recorded
-    assert read_recording(tmp_path / f"cut.from-{len(saved)}.rrd").entities
+    resumed = _first_ticks(tmp_path / f"cut.from-{len(saved)}.rrd")
+    assert min(resumed) == len(saved)  # the resumed episodes, and their timelines go on where
+    uninterrupted = _first_ticks(tmp_path / "whole.rrd")  # the stopped run's would have
+    assert resumed == {e: uninterrupted[e] for e in resumed}
     summary = json.loads((tmp_path / "cut-summary.json").read_text())["episodes"]
     assert [e["episode"] for e in summary] == list(range(episodes))
     assert summary == json.loads((tmp_path / "whole-summary.json").read_text())["episodes"]

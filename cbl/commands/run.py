@@ -114,6 +114,10 @@ def run(args: argparse.Namespace) -> int:
     observers = []
     recorder = None if done else _recorder(args, checked, plan.program, plant, name, learner, first)
     if recorder is not None:
+        if first:  # its timelines go on from the recording of the episodes before
+            from cbl.learn.trial import load_trial
+
+            recorder.follow_on([(r["ticks"], r["time"]) for r in load_trial(progress)["records"]])
         observers.append(recorder)
     collect = _Collect(Path(args.summary) if args.summary else None, first)
     observers.append(collect)

@@ -181,6 +181,11 @@ class Recorder(Observer):
         self._text(f"{P.LOG}/episode", msg, _LEVEL.get(result.result.outcome, rr.TextLogLevel.WARN))
         self._maybe_flush()
 
+    def follow_on(self, episodes: list[tuple[int, float]]) -> None:
+        """This recording goes on after ``episodes`` (ticks, plant time) recorded in another:
+        the timelines of a resumed run's recording follow on from the stopped run's."""
+        self.clock.follow_on(episodes)
+
     def read_learner(self, q_values: QValues | None, tree_text: TreeText | None) -> None:
         """Where the next runs' Q-values and trees come from (the REPL runs several programs
         that learn into one recording, each with its own learner)."""
