@@ -234,6 +234,7 @@ def test_a_learned_policy_judges_the_declared_transition_by_its_values():
 
     q = QTable(2, 0.5, 0.8, 0.0, np.random.default_rng(0))
     pol = QPolicy(q)
+    q.known.add(0)  # (it has run action 0 with no choice of resources: see the test below)
     assert pol.judge(t(("A",), ("B",)), None) is None  # no values yet: no opinion
     assert pol.judge(t(("A",), ("B",), reward=1.0, terminal=True), None) is True
     q.update(("B",), 0, 1.0, ("G",), True)  # B leads to reward
@@ -252,6 +253,7 @@ def test_with_a_step_cost_the_step_toward_the_less_negative_value_made_it():
 
     q = QTable(1, 1.0, 0.8, 0.0, np.random.default_rng(0))
     pol = QPolicy(q)
+    q.known.add(0)
     q.update(("far",), 0, -0.5, ("far",), True)
     q.update(("near",), 0, -0.1, ("near",), True)
     assert (q.value(("far",), 0), q.value(("near",), 0)) == (-0.5, -0.1)
@@ -263,3 +265,39 @@ def test_with_a_step_cost_the_step_toward_the_less_negative_value_made_it():
     assert pol.judge(t(("near",), ("goal",), reward=0.9, terminal=True), None) is True
     # a goal that pays only the step cost: its terminal 0 is a real value, above the state's
     assert pol.judge(t(("near",), ("goal",), reward=-0.1, terminal=True, reason="program"), None) is True
+
+
+def test_bindings_are_judged_only_for_actions_seen_to_run_without_a_choice():
+    """The paper's concurrent learner "does not know if this is due to having a poor
+    declarative or poor procedural policy, and hence can not 'cycle-through'": the values judge
+    a binding only for an action the learner has run with a single compatible binding (as the
+    staged learner runs every action in its first stage). The knowledge is saved with the table."""
+    from cbl.learn.declarative import QPolicy
+    from cbl.runtime.results import Transition
+
+    binding = (("x_sat", "arm_left"),)
+
+    def t(action, state, nxt, chosen, reward=0.0):
+        return Transition("p", 0, state, action, "a", binding, nxt, reward, 1, 0.0, False, "state",
+                          chosen)
+
+    q = QTable(2, 0.5, 0.8, 0.0, np.random.default_rng(0))
+    q.update(("B",), 0, 1.0, ("G",), True)
+    q.update(("B",), 1, 1.0, ("G",), True)
+    pol = QPolicy(q)
+    pol.observe(t(0, ("A",), ("B",), chosen=True))  # psi chose the resources: nothing learned of it
+    assert q.known == set() and pol.judge(t(0, ("B",), ("A",), chosen=True), True) is None
+    QPolicy(q, learning=False).observe(t(0, ("A",), ("B",), chosen=False))  # a greedy run: no learning
+    assert q.known == set()
+    pol.observe(t(0, ("A",), ("B",), chosen=False))  # the only binding there was: its own doing
+    assert q.known == {0}
+    assert pol.judge(t(0, ("B",), ("A",), chosen=True), True) is False  # now it can tell
+    assert pol.judge(t(1, ("B",), ("A",), chosen=True), True) is None  # action 1: still not
+    back = QTable.from_json(q.to_json(), np.random.default_rng(0))
+    assert back.known == {0} and q.to_json()["known"] == [0]
+    old = q.to_json()
+    del old["known"]  # a table saved before this rule: its learner judged every action
+    assert QTable.from_json(old, np.random.default_rng(0)).known == {0, 1}
+    for bad, says in (([2], "known[0]"), ([0, 0], "appears twice"), ("0", "must be a list")):
+        with pytest.raises(CblDataError, match=says.replace("[", r"\[").replace("]", r"\]")):
+            QTable.from_json({**q.to_json(), "known": bad}, np.random.default_rng(0))

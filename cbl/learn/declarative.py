@@ -58,7 +58,16 @@ class QPolicy:
         changed) did not; nor did one the plant ended (the ball fell). While the table values
         neither state (both still 0: nothing earned or paid from them yet), it cannot tell: no
         opinion. With a step cost the values are below 0 and the step toward the less negative
-        one made it; there a 0 is a state not valued yet, not a better one: no opinion."""
+        one made it; there a 0 is a state not valued yet, not a better one: no opinion.
+
+        And only for an action whose transition the learner knows (``table.known``): one it has
+        run with a single compatible binding, so that what the step did was the action's own
+        doing. A learner that has only ever seen an action run with resources psi chose cannot
+        tell a poor declarative choice from a poor procedural one, and has no opinion (the
+        paper's concurrent learner, who "can not 'cycle-through' options like the previous
+        agent could"); the staged learner knows its actions from the first stage."""
+        if t.action not in self.table.known:
+            return None  # what this action should do was never seen apart from psi's choices
         if t.reward > 0.0:
             return True
         before = float(self.table.values(t.state).max())
@@ -72,6 +81,8 @@ class QPolicy:
         return after > before
 
     def observe(self, t: Transition) -> None:
+        if not t.chosen and t.binding and self.learning:  # its own doing, no choice of resources
+            self.table.known.add(t.action)
         moved = t.next_state != t.state
         self.running, self.stalled = (t.action, None) if moved else (None, t.action)
         if self.learning:

@@ -48,6 +48,10 @@ class QTable:
             raise CblRuntimeError(f"{len(self.actions)} action names for {n_actions} actions")
         self._q: dict[State, np.ndarray] = {}
         self._zeros = np.zeros(n_actions)  # the row of every unseen state; never written
+        # the actions whose declared transition the learner knows: each has run with no choice
+        # of resources (a single compatible binding), so what it did was the action's own doing
+        # (:class:`cbl.learn.declarative.QPolicy` judges bindings only for these)
+        self.known: set[int] = set()
 
     # --- reading ---------------------------------------------------------------------------
 
@@ -118,6 +122,7 @@ class QTable:
         if self.actions is not None:
             out["actions"] = list(self.actions)
         out["entries"] = [{"state": list(s), "values": row.tolist()} for s, row in self._q.items()]
+        out["known"] = sorted(self.known)
         return out
 
     @classmethod
@@ -129,6 +134,8 @@ class QTable:
                 actions=d.get("actions"))
         for e in d["entries"]:
             t._q[tuple(e["state"])] = np.array(e["values"], dtype=float)
+        # (a table saved before session 19 names none: its learner judged every action)
+        t.known = set(d["known"]) if "known" in d else set(range(t.n_actions))
         return t
 
     # --- internals -------------------------------------------------------------------------
@@ -184,4 +191,10 @@ def validate_qtable(d: Any, where: str = "qtable") -> dict[str, Any]:
     if len({len(e["state"]) for e in entries}) > 1:
         raise jc.fail(f"{where}.entries", "states of different lengths")
     out["entries"] = entries
+    if "known" in d:  # the actions whose transition the learner knows (saved since session 19)
+        known = [jc.integer(k, f"{where}.known[{i}]", 0, n - 1)
+                 for i, k in enumerate(jc.lst(d["known"], f"{where}.known"))]
+        if len(set(known)) != len(known):
+            raise jc.fail(f"{where}.known", "an action appears twice")
+        out["known"] = known
     return out

@@ -300,8 +300,10 @@ class Interpreter:
         if reward > 0.0 or goal:
             self._earned.update(k for k in run.current.values()
                                 if k in self._predicates and self._predicates[k].symbol in (MOVING, CONVERGED))
+        chosen = isinstance(action, ControllerAction) and \
+            len(self._compatible.get((action.text, self.only), ())) > 1
         t = Transition(program.name, run.depth, state, index, action.text, binding, next_state,
-                       float(reward), self.ticks - t0, self.time, terminal, reason)
+                       float(reward), self.ticks - t0, self.time, terminal, reason, chosen)
         if isinstance(action, ControllerAction):
             self._judge(action, binding, reason, lambda by_predicates: policy.judge(t, by_predicates))
         why = None if goal or run.depth else self._mendable()

@@ -25,6 +25,8 @@ class Transition:
     time: float  # plant time since the episode began at the end of the step (across restores)
     terminal: bool
     reason: str  # why the step ended: "state", "settled", "budget", "program", "plant"
+    # its resources were one choice of several compatible bindings (psi's, or cycle-through's)
+    chosen: bool = False
 
 
 @dataclass(frozen=True)
