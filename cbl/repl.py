@@ -178,7 +178,10 @@ def run_prompt(repl: Repl, session: Any = None) -> int:
             repl.interrupt()
             continue
         except EOFError:
+            settle(False)
             break
+        if hasattr(history, "hold"):
+            history.hold(text)
         for line in text.split("\n"):  # a declaration recalled whole from the history
             repl.feed(line)
             if repl.done:

@@ -73,9 +73,11 @@ class CblCompleter(Completer):
 
 
 class BlockHistory(History):
-    """The history with a declaration typed over several lines as one entry: the lines the
-    prompt accepts are held until the REPL says the input is whole (:meth:`settle`), then
-    stored together, so Up recalls the whole declaration, which is fed line by line again."""
+    """The history with a declaration typed over several lines as one entry: the REPL hands
+    each accepted input to :meth:`hold`, and the inputs held are stored together once it says
+    the input is whole (:meth:`settle`), so Up recalls the whole declaration, which is fed
+    line by line again. (The prompt's own ``append_string`` is not used: it skips an input
+    equal to the newest entry, and a block recalled to be finished is just that.)"""
 
     def __init__(self, inner: History):
         super().__init__()
@@ -89,7 +91,12 @@ class BlockHistory(History):
         self.inner.store_string(string)
 
     def append_string(self, string: str) -> None:  # (the prompt's Buffer calls it on Enter)
-        self.held.append(string)
+        pass
+
+    def hold(self, text: str) -> None:
+        """An input the prompt accepted."""
+        if text:
+            self.held.append(text)
 
     def settle(self, pending: bool) -> None:
         """Store the lines held as one entry unless the input goes on (``pending``)."""

@@ -133,3 +133,15 @@ def test_a_declaration_over_several_lines_is_one_history_entry_recalled_whole(tm
     path.unlink()
     interactive("program q {\n    actions { reach(x, arm) }\x03:check\n\x04", FileHistory(str(path)))
     assert list(FileHistory(str(path)).load_history_strings()) == [":check", "program q {"]
+    # ... and recalled and finished, the whole declaration is the next entry (the prompt does
+    # not store an input equal to the newest entry: the REPL holds what it accepted)
+    path.unlink()
+    rest = "    actions { reach(x, arm) }\n    state (reach)\n    policy { (_) => reach }\n}"
+    _, out, err, _ = interactive(["program q {\n\x03", up, "\n", rest + "\n", "\x04"],
+                                 FileHistory(str(path)))
+    assert err == "" and "defined program q" in out
+    assert list(FileHistory(str(path)).load_history_strings())[0] == "program q {\n" + rest
+    # Ctrl-D in the middle of a block keeps what was typed
+    path.unlink()
+    interactive(["program r {\n    actions { reach(x, arm) }\n", "\x04"], FileHistory(str(path)))
+    assert list(FileHistory(str(path)).load_history_strings()) == ["program r {\n    actions { reach(x, arm) }"]
