@@ -140,8 +140,8 @@ def _policy_file(repl: "Repl", words: list[str]) -> None:
         raise CblUsageError("usage: :policy save FILE [PROGRAM]")
     path = Path(os.path.expanduser(rest[0]))
     learning = [n for n, p in checked.programs.items() if p.learn is not None or p.procedural is not None]
-    current = repl.live.current
-    name = rest[1] if len(rest) == 2 else (current if current in learning else None)
+    last = repl.live.learning
+    name = rest[1] if len(rest) == 2 else (last if last in learning else None)
     if name is None:
         raise CblUsageError("which program? :policy save FILE PROGRAM (no program that learns "
                             "has run yet)" if learning else
@@ -152,6 +152,10 @@ def _policy_file(repl: "Repl", words: list[str]) -> None:
 
     if any(os.path.realpath(f) == os.path.realpath(path) for f, _ in checked.sources):
         raise CblUsageError(f"{path} is a program file of this session: it is not replaced")
+    recording = repl.live.record_target or (repl.live.recorder.target if repl.live.recorder else None)
+    if recording is not None and os.path.realpath(str(recording)) == os.path.realpath(path):
+        raise CblUsageError(f"{path} is the file this session records to: save the policy to "
+                            "another")
     problem = policy_target_problem(path)
     if problem:
         raise CblUsageError(f"{path}: {problem}")

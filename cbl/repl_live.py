@@ -59,6 +59,7 @@ class Live:
         self.episodes: dict[str, int] = {}  # per learner, the runs (episodes) it learned from
         self.last: RunReport | None = None
         self.current: str | None = None  # the program run or whose policy was loaded last
+        self.learning: str | None = None  # the program that learns run or loaded last
         self.record_target: str | None = None
         self.recorder: Any = None
 
@@ -158,6 +159,7 @@ class Live:
             learner.procedural.fit()
         if program in self.learners:
             self.episodes[program] = self.episodes.get(program, 0) + 1
+            self.learning = program
         if recorder is not None:
             recorder.on_learned(program)
             recorder.flush()
@@ -211,7 +213,8 @@ class Live:
         episodes = self.episodes.get(program, 0)
         plan = Plan(program=program, stages=(), seed=self.seed,
                     file_hash=source_hash(dict(checked.sources).get(prog.span.file, "")))
-        doc = learner.to_policy(plan, episodes, saved_by="cbl repl")
+        robot = {"robot": checked.robot.name} if checked.robot is not None else {}
+        doc = learner.to_policy(plan, episodes, saved_by="cbl repl", **robot)  # (checked on load)
         save_policy(path, doc)
         return (f"saved the policy of {program} to {path}: {_learned_text(learner, self.memory)}, "
                 f"from {episodes} run(s)")
@@ -239,7 +242,7 @@ class Live:
         learner.memory = self.memory  # one memory for the session's learners, as before
         self.learners[program] = (checked.programs[program], learner)
         self.episodes[program] = doc["meta"]["episodes"]
-        self.current = program
+        self.current = self.learning = program
         return (f"loaded the policy of {program} from {path}: {_learned_text(learner, self.memory)}, "
                 f"from {doc['meta']['episodes']} episode(s)"
                 + ("; it replaces what it had learned in this session" if replaced else ""))

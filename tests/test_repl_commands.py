@@ -146,7 +146,7 @@ def test_a_learned_policy_is_saved_and_a_new_session_goes_on_from_it(tmp_path):
     assert "program learn_reach_touch:" in out  # :policy shows the one loaded, not zz
     assert f"learned, {len(saved)} state(s) seen (greedy action, Q):" in out
     out, err, repl = session([f":policy load {f}", ":scene front", ":run learn_reach_touch",
-                              f":policy save {f}"])
+                              ":run reach_touch", f":policy save {f}"])  # (reach_touch: no learning)
     assert err == "" and "from 3 run(s)" in out  # it learned on from the two saved runs
 
 
@@ -189,6 +189,10 @@ def test_policy_files_that_cannot_be_saved_or_loaded_are_refused(tmp_path):
                          "error: usage: :policy load FILE",
                          f"error: usage: {COMMANDS[':policy'].usage}"]
     assert other.read_text() == '{"mine": 1}' and not (tmp_path / "a.json").exists()
+    # nor over the file the session records to (the recording would replace the policy)
+    _, err, _ = session([":scene front", ":run learn_reach_touch", f":record {tmp_path}/r.rrd",
+                         f":policy save {tmp_path}/r.rrd"])
+    assert err.strip() == f"error: {tmp_path}/r.rrd is the file this session records to: save the policy to another"
     assert repl.live.learned(repl.session.checked, "learn_reach_touch") is not None
 
 
@@ -198,6 +202,7 @@ def test_a_policy_of_another_robot_or_program_is_refused(tmp_path):
     from cbl.learn.store import load_policy, save_policy
 
     doc = load_policy(f)
+    assert doc["meta"]["robot"] == "planar"  # (the REPL names it, tree or not: checked on load)
     doc["meta"]["robot"] = "dexter"
     save_policy(tmp_path / "dexter.json", doc)
     doc["meta"].update(robot="planar", program="gone")
