@@ -48,19 +48,30 @@ def names(checked: CheckedProgram) -> dict[str, str]:
     return out
 
 
-def slot_names(checked: CheckedProgram, potential: str, position: int) -> dict[str, str]:
+def slot_names(checked: CheckedProgram, potential: str, position: int,
+               sensor: str | None = None) -> dict[str, str]:
     """What may stand in argument ``position`` of ``potential(s, e)`` (LANGUAGE.md s.7.3): the
     type itself (an open slot), the sensors (0) or effectors (1) of its input or output type,
-    and the classes of those."""
+    and the classes of those. ``sensor``: the first argument as written, when the second is
+    completed: a sensor coupled to an effector goes with that one only (s.7.7)."""
     robot, pot = checked.robot, checked.potentials[potential]
     if robot is None:
         return {}
     type_, kind = (pot.cit, "sensor") if position == 0 else (pot.cot, "effector")
     pool = robot.sensors if position == 0 else robot.effectors
+    # the sensors the first argument may be: a sensor, the sensors of a type, a class's
+    sensors = ([sensor] if sensor in robot.sensors else robot.sensors_of(sensor)
+               if sensor in robot.types else list(robot.classes.get(sensor or "", ())))
+    owners = {robot.sensors[x].coupled for x in sensors if x in robot.sensors}
+
+    def pairs(effector: str) -> bool:
+        return position == 0 or not owners or None in owners or effector in owners
+
     out = {type_: "type"} if type_ in robot.types else {}
-    out.update({n: f"{kind} {type_}" for n, r in pool.items() if r.type == type_})
+    out.update({n: f"{kind} {type_}" for n, r in pool.items() if r.type == type_ and pairs(n)})
     out.update({n: "class {" + ", ".join(m) + "}" for n, m in robot.classes.items()
-                if m and all(x in pool and pool[x].type == type_ for x in m)})
+                if m and all(x in pool and pool[x].type == type_ for x in m)
+                and any(pairs(x) for x in m)})
     return out
 
 
@@ -90,7 +101,8 @@ def complete(before: str, checked: CheckedProgram, commands: Mapping[str, str],
     call = _CALL.search(before)
     if call and call.group(1) in checked.potentials and checked.robot is not None and \
             (word or (m and m.group(1) == ":run")):
-        slot = slot_names(checked, call.group(1), 1 if call.group(2) else 0)
+        first = call.group(2).split(",")[0].strip() if call.group(2) else None
+        slot = slot_names(checked, call.group(1), 1 if first else 0, first)
         return [Completion(n, len(word), d) for n, d in slot.items() if n.startswith(word) and n != word]
     known = names(checked)
     if m and m.group(1) == ":scene":

@@ -56,7 +56,10 @@ def test_a_potentials_arguments_are_only_what_checks_there(checked):
     assert texts(":run reach(", checked) == ["x", "x_sat"]
     assert texts(":run touch(f", checked) == ["f_hand"] and "f_hand" in names(checked)
     assert texts(":run reach(x_sat, ", checked) == ["theta", "arm", "hand", "head"]
-    assert texts(":run saccade(theta_head, h", checked) == ["hand", "head"]  # not a sensor
+    # coupling (s.7.7): a sensor that belongs to an effector goes with that one only
+    assert texts(":run saccade(theta_head, h", checked) == ["head"]
+    assert texts(":run touch(f_hand, ", checked) == ["theta", "hand"]
+    assert texts(":run saccade(theta, h", checked) == ["head"]  # theta_head's or theta_arm's
     assert texts("    actions { touch(f, hand) <| reach(x", checked) == ["x_sat"]
     assert texts("    actions { reach(", checked) == []  # in a declaration, only once typed
 
