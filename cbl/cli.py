@@ -69,6 +69,12 @@ class _Parser(argparse.ArgumentParser):
     """argparse with its errors on one line, naming the command and where its usage is."""
 
     def error(self, message: str):  # type: ignore[override]
+        head = "the following arguments are required: "
+        if message.startswith(head):  # (argparse lists a missing positional's optional
+            optional = {a.metavar or a.dest for a in self._actions  # followers too)
+                        if not a.option_strings and a.nargs in ("*", "?")}
+            names = [n for n in message[len(head):].split(", ") if n not in optional]
+            message = head + ", ".join(names)
         self.exit(2, f"{self.prog}: error: {message}; see {self.prog} --help\n")
 
 

@@ -311,3 +311,10 @@ def test_a_syntax_error_does_not_hide_the_other_declarations_errors(tmp_path):
     errs = errors_of("robot\n" + text.split("\n", 1)[1].replace("quadratic(\n", "quadratic()\n", 1),
                      tmp_path)
     assert [e.span.line for e in errs] == [2, 13]
+
+
+def test_a_rule_action_of_a_program_that_lists_none_names_no_empty_list(tmp_path):
+    errs = errors_of(PRELUDE + "program p { actions { } state (reach) policy { (_) => reach(x, arm) } limit 5 }",
+                     tmp_path)
+    said = [e.message for e in errs if "is not in actions" in e.message]
+    assert said == ["action 'reach(x, arm)' is not in actions"], [e.message for e in errs]

@@ -207,7 +207,7 @@ def test_a_file_name_the_system_refuses_is_one_line(tmp_path):
     (["learn", "x.cbl"], "cbl learn: error: the following arguments are required: --out"),
     (["learn", "x.cbl", "--out", "o", "--bogus"], "cbl learn: error: unrecognized arguments: --bogus"),
     (["run", "x.cbl", "--plant", "foo"], "cbl run: error: argument --plant: invalid choice: 'foo'"),
-    (["query", "p.json"], "cbl: error: name the action: cbl query POLICY ACTION [FEATURE=VALUE ...]"),
+    (["query", "p.json"], "cbl query: error: the following arguments are required: action;"),
     (["frob"], "cbl: error: argument COMMAND: invalid choice: 'frob'"),
     ([], "cbl: error: name a command: check, fmt, run, learn, query, repl, view"),
 ])

@@ -264,7 +264,7 @@ def test_learn_refuses_to_replace_files_it_did_not_write_or_reads(tmp_path):
     (mine / "policy.json").write_text('{"my": "notes"}')
     (mine / "tree.txt").write_text("notes\n")
     r = learn("--out", str(mine))
-    assert r.returncode == 2 and "holds policy.json, tree.txt, which cbl learn did not write" in r.stderr
+    assert r.returncode == 2 and "holds policy.json, tree.txt, which the report would replace, and nothing" in r.stderr
     assert (mine / "policy.json").read_text() == '{"my": "notes"}' and not (mine / "trials").exists()
     r = learn("--out", str(progs))  # the programs' folder: its experiments.cbl is not at risk,
     assert r.returncode == 0, r.stderr  # but a report file named as a program file would be

@@ -11,7 +11,7 @@ from cbl.errors import CblUsageError, did_you_mean
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("policy", help="a policy.json written by cbl learn or cbl run --save-policy")
-    p.add_argument("action", nargs="?", help="an abstract action as learned (e.g. 'reach', or "
+    p.add_argument("action", help="an abstract action as learned (e.g. 'reach', or "
                                   "'touch(f, hand) <| reach(x, arm)')")
     p.add_argument("context", nargs="*", metavar="FEATURE=VALUE",
                    help="the context features the policy's tree reads (its program's `procedural "
@@ -28,8 +28,6 @@ def run(args: argparse.Namespace) -> int:
     from cbl.learn.store import load_policy
     from cbl.robot import robot_by_name
 
-    if args.action is None:  # (argparse would call the optional FEATURE=VALUE required too)
-        raise CblUsageError("name the action: cbl query POLICY ACTION [FEATURE=VALUE ...]")
     policy = load_policy(args.policy)
     if not policy.get("procedural"):
         raise CblUsageError(f"{args.policy} holds no procedural policy")

@@ -156,8 +156,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"policy: {args.save_policy}")
     print(f"progress: {progress}")
     if recording_failed is not None:
-        print(f"cbl: {recording_failed.render()} (the run finished: its progress"
-              f"{' and summary' if args.summary else ''} are saved)", file=sys.stderr)
+        saved = ["progress", *(["summary"] if args.summary else []),
+                 *(["policy"] if args.save_policy else [])]
+        print(f"cbl: {recording_failed.render()} (the run finished: its "
+              f"{', '.join(saved[:-1]) + ' and ' if len(saved) > 1 else ''}{saved[-1]} "
+              f"{'are' if len(saved) > 1 else 'is'} saved)", file=sys.stderr)
         return 1
     if recorder is not None:
         where = recorder.target if recorder.kind != "file" else str(Path(recorder.target).resolve())

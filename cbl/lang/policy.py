@@ -64,7 +64,7 @@ class ActionIndex:
         close = difflib.get_close_matches(written, listed, n=2, cutoff=0.8)
         if close:
             return "; did you mean " + ", ".join(close) + "?"
-        return "; listed: " + ", ".join(listed) if len(listed) <= 8 else ""
+        return "; listed: " + ", ".join(listed) if 0 < len(listed) <= 8 else ""
 
     def _check_aliases(self, action: ast.Action, problems: Problems) -> None:
         calls = [action] if isinstance(action, ast.Call) else [

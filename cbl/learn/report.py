@@ -88,8 +88,10 @@ def report_problem(out: Path, conditions: Sequence[str], reads: Sequence[Path]) 
             strange.append(str(f.relative_to(out)))
     if strange:
         shown = ", ".join(strange[:4]) + (f" and {len(strange) - 4} more" if len(strange) > 4 else "")
-        return (f"--out {out} holds {shown}, which cbl learn did not write: the report would "
-                "replace them (remove them, or name an empty or new folder)")
+        why = ("they are not what a cbl learn report holds" if ours else
+               "nothing there shows they are a cbl learn report's (no trials/ folder of a run)")
+        return (f"--out {out} holds {shown}, which the report would replace, and {why}: remove "
+                "them, or name an empty or new folder")
     return None
 
 
