@@ -19,6 +19,24 @@ def output_problem(path: Path) -> str | None:
         return f"folder '{where}' does not exist"
     if not os.access(where, os.W_OK):
         return f"folder '{where}' is not writable"
+    if not path.exists() and not path.is_symlink():  # tried: os.access says yes to root
+        return _cannot_create(path)  # where the file system says no (/sys, /proc)
+    return None
+
+
+def _cannot_create(path: Path) -> str | None:
+    """Why a new file cannot be made at ``path`` (made and removed at once), or None."""
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:  # (made meanwhile by someone else: not ours to judge)
+        return None
+    except OSError as e:
+        return f"cannot make a file there ({e.strerror or e})"
+    os.close(fd)
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
     return None
 
 

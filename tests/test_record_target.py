@@ -130,3 +130,20 @@ def _wait_for(path: Path, entity: str, timeout: float = 10.0):
         if time.monotonic() > deadline:
             raise AssertionError(f"{entity} never reached {path}")
         time.sleep(0.05)
+
+
+def test_a_file_system_that_makes_no_files_is_said_when_the_target_is_checked():
+    """As root, os.access says yes on /sys; the file system says no when a file is made. The
+    check makes (and removes) the file, so the error comes at once, in one line."""
+    import os
+    from pathlib import Path
+
+    import pytest
+
+    from cbl.errors import CblUsageError
+    from cbl.record.target import checked_file
+
+    if not Path("/sys/kernel").is_dir() or os.access("/sys/x.rrd", os.F_OK):
+        pytest.skip("needs Linux's /sys")
+    with pytest.raises(CblUsageError, match=r"cannot record to '/sys/x.rrd': cannot make a file there"):
+        checked_file("/sys/x.rrd")
