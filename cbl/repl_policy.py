@@ -51,6 +51,10 @@ def _table_lines(learner: Any, actions: list[str]) -> list[str]:
     for s in states:
         best = table.greedy(s)
         out.append(f"  {state_text(s)} => {actions[best]}  ({table.value(s, best):.3f})")
+    known = sorted(getattr(table, "known", ()))
+    out.append("  transitions known (its bindings judged and cycled through): "
+               + (", ".join(actions[i] for i in known) if known else
+                  "none yet (an action is known once it has run with a single compatible binding)"))
     return out
 
 

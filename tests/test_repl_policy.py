@@ -39,6 +39,12 @@ def test_learned_policy_summary():
     lines = policy_lines(prog, learner)
     assert "  learned, 1 state(s) seen (greedy action, Q):" in lines
     assert "  (X, X, X) => saccade_track  (0.100)" in lines
+    assert lines[lines.index("  (X, X, X) => saccade_track  (0.100)") + 1] == (
+        "  transitions known (its bindings judged and cycled through): none yet (an action is "
+        "known once it has run with a single compatible binding)")
+    learner.table.known.update({1, 3})
+    assert "  transitions known (its bindings judged and cycled through): reach(x, arm), "\
+        "touch(f, hand) <| reach(x, arm)" in policy_lines(prog, learner)
 
 
 def test_the_procedural_clause_shows_its_parameters():
