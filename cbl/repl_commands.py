@@ -139,7 +139,7 @@ def _policy_file(repl: "Repl", words: list[str]) -> None:
     if len(rest) not in (1, 2):
         raise CblUsageError("usage: :policy save FILE [PROGRAM]")
     path = Path(os.path.expanduser(rest[0]))
-    learning = [n for n, p in checked.programs.items() if p.learn is not None or p.procedural is not None]
+    learning = [n for n, p in checked.programs.items() if p.learns]
     last = repl.live.learning
     name = rest[1] if len(rest) == 2 else (last if last in learning else None)
     if name is None:

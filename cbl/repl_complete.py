@@ -129,7 +129,7 @@ def _policy_file(typed: str, checked: CheckedProgram, cwd: str | os.PathLike | N
     m = re.match(r"save\s+\S+\s+([A-Za-z0-9_]*)$", typed)
     if m:
         return [Completion(n, len(m.group(1)), "program") for n, p in checked.programs.items()
-                if (p.learn is not None or p.procedural is not None) and n.startswith(m.group(1))
+                if p.learns and n.startswith(m.group(1))
                 and n != m.group(1)]
     return None
 

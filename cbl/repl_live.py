@@ -184,7 +184,7 @@ class Live:
         rng = np.random.default_rng([self.seed, len(self.learners)])
         learner = new_learner(checked, program, rng)
         learner.memory = self.memory  # sampled references carry over between runs
-        if prog.learn is not None or prog.procedural is not None:
+        if prog.learns:
             self.learners[program] = (prog, learner)
         return learner
 
@@ -201,7 +201,7 @@ class Live:
         from cbl.learn.store import save_policy, source_hash
 
         prog = checked.programs[program]
-        if prog.learn is None and prog.procedural is None:
+        if not prog.learns:
             raise CblUsageError(f"program '{program}' does not learn (no `learn`, no `procedural`): "
                                 "it has no policy to save")
         learner = self.learned(checked, program)

@@ -174,6 +174,11 @@ class ProgramDef:
     procedural: ProceduralDef | None = None
     span: Span = _span()
 
+    @property
+    def learns(self) -> bool:
+        """Whether it learns anything: a declarative policy (``learn``) or a procedural one."""
+        return self.learn is not None or self.procedural is not None
+
 
 @dataclass(frozen=True)
 class StageDef:
