@@ -76,10 +76,15 @@ def is_policy_file(path: Path) -> bool:
     return doc is not None and doc.get("format") == FORMAT
 
 
+def holds_other(path: Path, kind: str, ours) -> str | None:
+    """Why ``path`` is not to be replaced by a file of ``kind``: it holds something else
+    (``ours(path)`` is false). An empty file, as mktemp makes, holds nothing to lose."""
+    if path.is_file() and path.stat().st_size > 0 and not ours(path):
+        return f"holds something other than {kind}: it is not replaced (remove it, or name another file)"
+    return None
+
+
 def policy_target_problem(path: Path) -> str | None:
     """Why a policy cannot be saved to ``path``: :func:`output_problem`'s reasons, or a file
-    there that holds something else (an empty one, as mktemp makes, holds nothing to lose)."""
-    problem = output_problem(path)
-    if problem is None and path.is_file() and path.stat().st_size > 0 and not is_policy_file(path):
-        problem = "holds something other than a CBL policy: it is not replaced (remove it, or name another file)"
-    return problem
+    there that holds something else."""
+    return output_problem(path) or holds_other(path, "a CBL policy", is_policy_file)

@@ -198,15 +198,14 @@ def _check_files(args, checked, progress: Path, name: str) -> None:
                    "from, and a stopped run could not --resume from it: save to another file")
     if problem:
         raise CblUsageError(problem)
-    from cbl.outputs import is_policy_file
+    from cbl.outputs import holds_other, is_policy_file
 
     for flag, kind, ours in (("--save-policy", "a CBL policy", is_policy_file),
                              ("--summary", "a cbl run summary", _is_summary)):
         path = named.get(flag)
-        # (an empty file, as mktemp makes, holds nothing to lose)
-        if path is not None and path.is_file() and path.stat().st_size > 0 and not ours(path):
-            raise CblUsageError(f"{flag} {path} holds something other than {kind}: it is not "
-                                "replaced (remove it, or name another file)")
+        why = holds_other(path, kind, ours) if path is not None else None
+        if why:
+            raise CblUsageError(f"{flag} {path} {why}")
 
 
 def _is_summary(path: Path) -> bool:
