@@ -110,14 +110,13 @@ def run(args: argparse.Namespace) -> int:
     for path in (progress, *([Path(args.summary)] if args.summary else [])):  # links followed
         real = Path(os.path.realpath(path))
         hold(real.with_name(f".{real.name}.lock"), str(path))
-    first, done = _saved_progress(progress, args.resume, plan, params)  # before any file opens
+    saved, done = _saved_progress(progress, args.resume, plan, params)  # before any file opens
+    first = len(saved)
     observers = []
     recorder = None if done else _recorder(args, checked, plan.program, plant, name, learner, first)
     if recorder is not None:
         if first:  # its timelines go on from the recording of the episodes before
-            from cbl.learn.trial import load_trial
-
-            recorder.follow_on([(r["ticks"], r["time"]) for r in load_trial(progress)["records"]])
+            recorder.follow_on([(r["episode"], r["ticks"], r["time"]) for r in saved])
         observers.append(recorder)
     collect = _Collect(Path(args.summary) if args.summary else None, first)
     observers.append(collect)
@@ -224,8 +223,8 @@ def _check_output(path: str | None, flag: str) -> None:
         raise CblUsageError(f"{flag} {path}: {problem}")
 
 
-def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[int, bool]:
-    """(episodes saved, whether the run is done) of the progress a run goes on from: checked
+def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[list[dict[str, Any]], bool]:
+    """(the episodes saved, whether the run is done) of the progress a run goes on from: checked
     before anything is opened, so that a refused --resume leaves every file as it was. Without
     --resume, saved progress is replaced only when its run is finished: an unfinished run, or
     a file that is not CBL progress, is the user's to keep."""
@@ -236,7 +235,7 @@ def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[int, bo
         if not progress.exists():
             raise CblUsageError(f"--resume: no saved progress at {progress}")
         doc = check_resume(progress, plan, params)
-        return len(doc["records"]), bool(doc["done"])
+        return doc["records"], bool(doc["done"])
     if progress.exists():
         try:
             doc = load_trial(progress)
@@ -248,7 +247,7 @@ def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[int, bo
                                 "episodes saved): --resume continues it; to start over, remove "
                                 "the file or name another with --progress")
         progress.unlink()
-    return 0, False
+    return [], False
 
 
 def _plan(checked, args):

@@ -38,16 +38,13 @@ class Clock:
         self._numbers.append(episode)
         self._table = None
 
-    def follow_on(self, episodes: list[tuple[int, float]]) -> None:
-        """Go on after ``episodes`` (each one's ticks and plant time) recorded elsewhere: a
-        resumed run's recording starts where the stopped run's would have gone on, as
-        :meth:`start_episode` and :meth:`end_episode` would have laid them side by side."""
-        end_tick, end_time = -1, -(self.dt or 0.0)
-        for ticks, time in episodes:
-            ticks = max(ticks, round(time / self.dt)) if self.dt else ticks
-            end_tick, end_time = end_tick + 1 + ticks, end_time + (self.dt or 0.0) + time
-        if episodes:
-            self._end_tick, self._end_time, self._started = end_tick, end_time, True
+    def follow_on(self, episodes: list[tuple[int, int, float]]) -> None:
+        """Go on after ``episodes`` (each one's number, ticks and plant time) recorded
+        elsewhere: laid side by side as recorded ones are, so a resumed run's recording starts
+        where the stopped run's would have gone on."""
+        for episode, ticks, time in episodes:
+            self.start_episode(episode)
+            self.end_episode(ticks, time)
 
     def end_episode(self, ticks: int, time: float) -> None:
         self.at(ticks, time)

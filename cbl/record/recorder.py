@@ -181,8 +181,8 @@ class Recorder(Observer):
         self._text(f"{P.LOG}/episode", msg, _LEVEL.get(result.result.outcome, rr.TextLogLevel.WARN))
         self._maybe_flush()
 
-    def follow_on(self, episodes: list[tuple[int, float]]) -> None:
-        """This recording goes on after ``episodes`` (ticks, plant time) recorded in another:
+    def follow_on(self, episodes: list[tuple[int, int, float]]) -> None:
+        """This recording goes on after ``episodes`` (number, ticks, plant time) recorded in another:
         the timelines of a resumed run's recording follow on from the stopped run's."""
         self.clock.follow_on(episodes)
 
