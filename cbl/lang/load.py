@@ -62,11 +62,8 @@ class _Loader:
             self.errors += e.errors
             self.recovered += len(e.errors)
             module = e.module
-            for keyword, name in e.broken:
-                if name is None:  # (a robot or import line, or what no name says)
-                    self.unsure = True
-                else:
-                    self.hidden.add(name)
+            self.unsure = self.unsure or None in e.broken  # (a robot or import line, ...)
+            self.hidden.update(n for n in e.broken if n is not None)
         except ErrorList as e:
             self.errors += e.errors
             return

@@ -69,9 +69,10 @@ class Unchecked(ErrorList):
     """Errors the parser found, with the declarations it could still build (a clause written
     twice: the first is kept; a broken declaration: left out), so that checking them can
     report the rest of the file's errors too (LANGUAGE.md s.7: all errors of a file).
-    ``broken``: what the declarations left out were, (keyword, name or None) each."""
+    ``broken``: the names the declarations left out declared (None: a robot or import line,
+    or a name that cannot be read)."""
 
-    def __init__(self, errors, module: ast.Module, broken: tuple[tuple[str, str | None], ...] = ()):
+    def __init__(self, errors, module: ast.Module, broken: tuple[str | None, ...] = ()):
         super().__init__(errors)
         self.module = module
         self.broken = broken

@@ -34,10 +34,11 @@ _WORDS = {
 
 class Broken(ErrorList):
     """Syntax errors, with the tree of the declarations that parsed (the broken ones blanked
-    out) and what the broken ones were: ``(keyword, name)`` each, the name None where it was
-    not written (LANGUAGE.md s.7: the others are checked for the file's other errors)."""
+    out) and the names the broken ones declared, None for one that declares no name (a
+    ``robot`` or ``import`` line) or whose name cannot be read (LANGUAGE.md s.7: the others
+    are checked for the file's other errors)."""
 
-    def __init__(self, errors: list[CblError], tree: Tree, broken: list[tuple[str, str | None]]):
+    def __init__(self, errors: list[CblError], tree: Tree, broken: list[str | None]):
         super().__init__(errors)
         self.tree, self.broken = tree, broken
 
@@ -46,7 +47,7 @@ def parse_tree(text: str, path: str) -> Tree:
     """Parse ``text``; raise :class:`Broken` holding a located error per broken declaration
     (or :class:`ErrorList` when no declaration could be kept apart)."""
     errors: list[CblError] = []
-    broken: list[tuple[str, str | None]] = []
+    broken: list[str | None] = []
     work = text
     while True:
         try:
@@ -71,20 +72,18 @@ def parse_tree(text: str, path: str) -> Tree:
 _DECLARED = re.compile(r"[ \t]*(" + "|".join(DECLARATION_KEYWORDS) + r")\b(?:[ \t]+([A-Za-z_][A-Za-z0-9_]*))?")
 
 
-def _declared_in(text: str, start: int, end: int) -> list[tuple[str, str | None]]:
-    """What the declarations beginning in ``text[start:end]`` declare: (keyword, name). Text
-    before any declaration counts as one with no keyword and no name."""
-    out: list[tuple[str, str | None]] = []
+def _declared_in(text: str, start: int, end: int) -> list[str | None]:
+    """The names the declarations beginning in ``text[start:end]`` declare: None for a
+    ``robot`` or ``import`` line, for one whose name is not there, and for text before any
+    declaration."""
+    out: list[str | None] = []
     starts = [m.start() for m in _DECL_START.finditer(text, start, end)]
     if not starts or starts[0] > start and text[start:starts[0]].strip():
-        out.append(("", None))
+        out.append(None)
     for s in starts:
         m = _DECLARED.match(text, s)
-        if m is None:
-            out.append(("", None))
-            continue
-        keyword, name = m.group(1), m.group(2)
-        out.append((keyword, name if keyword in ("potential", "program", "experiment") else None))
+        named = m is not None and m.group(1) in ("potential", "program", "experiment")
+        out.append(m.group(2) if named else None)  # type: ignore[union-attr]
     return out
 
 
