@@ -15,7 +15,7 @@ from lark.exceptions import LarkError, VisitError
 
 from cbl.errors import CblError, CblSyntaxError, ErrorList, Span
 from cbl.lang import ast
-from cbl.lang.syntax import COMMENT_OR_STRING as _COMMENT_OR_STRING, Broken, parse_tree
+from cbl.lang.syntax import COMMENT_OR_STRING as _COMMENT_OR_STRING, Broken, line_col, parse_tree
 _ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\"}
 _ESCAPE = re.compile(r"\\(.)")
 
@@ -33,8 +33,7 @@ def _deepest(text: str) -> tuple[int, int]:
                 best, at = depth, i
         elif ch in ")]}":
             depth = max(0, depth - 1)
-    line = text.count("\n", 0, at) + 1
-    return line, at - (text.rfind("\n", 0, at) + 1) + 1
+    return line_col(text, at)
 
 
 def parse(text: str, path: str = "<string>") -> ast.Module:

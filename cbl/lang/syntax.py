@@ -133,7 +133,8 @@ def _declaration_at(text: str, pos: int) -> tuple[int, int]:
     return start, end
 
 
-def _line_col(text: str, pos: int) -> tuple[int, int]:
+def line_col(text: str, pos: int) -> tuple[int, int]:
+    """Line and column (from 1) of position ``pos`` in ``text``."""
     line = text.count("\n", 0, pos) + 1
     col = pos - (text.rfind("\n", 0, pos) + 1) + 1
     return line, col
@@ -143,7 +144,7 @@ def _convert(e: UnexpectedInput, text: str, path: str, pos: int) -> CblSyntaxErr
     hint = _spaced_call_hint(text, pos, path)
     if hint is not None:
         return hint
-    line, col = _line_col(text, pos)
+    line, col = line_col(text, pos)
     span = Span(path, line, col, line, col + 1)
     if isinstance(e, UnexpectedCharacters):
         ch = text[pos] if pos < len(text) else ""
@@ -206,7 +207,7 @@ def _spaced_call_hint(text: str, pos: int, path: str) -> CblSyntaxError | None:
     if best is None:
         return None
     name = best.group(1)
-    line, col = _line_col(text, best.start())
+    line, col = line_col(text, best.start())
     span = Span(path, line, col, line, col + len(name))
     return CblSyntaxError(
         f"'{name}' is followed by a space, so '(' starts a new item; a call's '(' follows "
