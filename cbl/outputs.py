@@ -57,6 +57,13 @@ def same_files(named: dict[str, Path], sources: list[Path]) -> str | None:
     return None
 
 
+def program_files(file: str | os.PathLike, checked) -> list[Path]:
+    """The files a command reads a program from: ``file`` and those it imports (a
+    :class:`~cbl.lang.checked.CheckedProgram`'s sources that are files), which no output of
+    the command may replace."""
+    return [Path(file), *(Path(f) for f, _ in checked.sources if Path(f).is_file())]
+
+
 def json_object(path: Path) -> dict | None:
     """The JSON object a file holds, or None (not readable, not JSON, not an object)."""
     import json

@@ -86,7 +86,9 @@ def run(args: argparse.Namespace) -> int:
     from cbl.learn.report import report_problem
 
     hold(out / ".cbl-learn.lock", f"--out {out}")
-    reads = [Path(args.file), *(Path(f) for f, _ in checked.sources if Path(f).is_file())]
+    from cbl.outputs import program_files
+
+    reads = program_files(args.file, checked)
     if args.reference:
         reads += [Path(args.reference), Path(args.reference).parent / "summary.json"]
     problem = report_problem(out, names, reads)

@@ -175,7 +175,7 @@ def run(args: argparse.Namespace) -> int:
 def _check_files(args, checked, progress: Path, name: str) -> None:
     """The files the run writes, all at once, before any is opened: none of them the same file
     as another or as the program's, none that holds something else replaced."""
-    from cbl.outputs import same_files
+    from cbl.outputs import program_files, same_files
 
     if not args.progress:
         _check_output(str(progress), "the progress file")
@@ -189,8 +189,7 @@ def _check_files(args, checked, progress: Path, name: str) -> None:
         named["--record"] = Path(args.record)
     elif not (args.no_record or args.connect or args.spawn):  # (unless a viewer listens then)
         named["the default recording"] = Path(f"{name}.rrd")
-    sources = [Path(args.file), *(Path(s) for s, _ in checked.sources if Path(s).is_file())]
-    problem = same_files(named, sources)
+    problem = same_files(named, program_files(args.file, checked))
     if problem is None and args.policy and args.save_policy and \
             os.path.realpath(args.policy) == os.path.realpath(args.save_policy):
         problem = (f"--save-policy {args.save_policy} would replace the --policy the run starts "
