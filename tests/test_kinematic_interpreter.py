@@ -285,6 +285,91 @@ def test_a_choice_made_before_the_object_is_seen_is_ranked_again_once_it_is(by_h
     assert ("f_hand_left", "hand_left") in last_binding(ep)
 
 
+
+class LateVelocity:
+    """The kinematic plant, but the object's velocity is unknown for its first ``hidden``
+    ticks (as a camera needs a second frame to see motion)."""
+
+    def __init__(self, plant, hidden):
+        self._plant, self._hidden, self._ticks = plant, hidden, 0
+
+    def __getattr__(self, name):
+        return getattr(self._plant, name)
+
+    def reset(self, scene=None, seed=0):
+        self._ticks = 0
+        return self._plant.reset(scene, seed)
+
+    def step(self):
+        self._ticks += 1
+        return self._plant.step()
+
+    def context(self):
+        c = dict(self._plant.context())
+        if self._ticks < self._hidden:
+            c["velocity"] = None
+        return c
+
+
+class ByMotion:
+    """Ranks by the side the object moves to once its velocity is perceived (by its side
+    until then); ``strict`` False: no preference between bindings (a model without data)."""
+
+    def __init__(self, robot, strict=True):
+        self.robot, self.strict = robot, strict
+        self.ranked, self.recorded = [], []
+
+    def rank(self, action, context, only):
+        out = compatible_bindings(action, self.robot, only)
+        pos, vel = context.get("position"), context.get("velocity")
+        y = 0.0 if pos is None else pos[1]
+        if vel is not None and abs(vel[1]) > 0.2:
+            y = vel[1]
+        side = "right" if y > 0 else "left"
+        out.sort(key=lambda b: not all(e.endswith(side) for _, e in b))
+        self.ranked.append((vel is not None, out[0]))
+        return out
+
+    def prefers(self, action, context, better, than):
+        return self.strict and self.rank(action, context, None)[0] == better
+
+    def record(self, action, context, binding, success):
+        self.recorded.append((binding, context.get("velocity") is not None, success))
+
+
+def test_a_choice_made_before_the_velocity_is_seen_is_made_again_once_it_is(by_hand):
+    """A ball in view at the start, moving from the left to the right hand: psi's first choice
+    is made before its velocity is perceived (the left arm, by its side). At the first step
+    after the velocity is seen the choice is made again: the right arm, which touches it. The
+    left arm is let go unjudged (no outcome recorded for it), and what is recorded carries
+    the perceived velocity."""
+    seed = 2  # in view at the start (its first context has a position)
+    plant = LateVelocity(KinematicPlant(by_hand.robot), hidden=30)
+    binder = ByMotion(by_hand.robot)
+    ep = Interpreter(by_hand, plant, binder=binder).run_episode(
+        "reach_touch_by_hand", scene="small_left_moving_right", seed=seed)
+    assert ep.goal
+    knew, first = binder.ranked[0]
+    assert not knew and ("x_sat", "arm_left") in first  # chosen before the velocity was seen
+    bound = [t.binding for t in ep.result.transitions if t.depth == 0 and t.binding]
+    assert ("x_sat", "arm_left") in bound[0] and ("x_sat", "arm_right") in bound[-1]
+    assert binder.recorded
+    assert all(("x_sat", "arm_right") in b and knew for b, knew, _ in binder.recorded)
+    assert ("f_hand_right", "hand_right") in last_binding(ep)
+
+
+def test_a_choice_is_not_made_again_without_a_preference(by_hand):
+    """The same episode with a binder that rates no binding above another: the first choice
+    stays under test (as it does for a binder without a model), and it is the left arm's
+    outcome that is recorded."""
+    plant = LateVelocity(KinematicPlant(by_hand.robot), hidden=30)
+    binder = ByMotion(by_hand.robot, strict=False)
+    ep = Interpreter(by_hand, plant, binder=binder).run_episode(
+        "reach_touch_by_hand", scene="small_left_moving_right", seed=2)
+    bound = [t.binding for t in ep.result.transitions if t.depth == 0 and t.binding]
+    assert ("x_sat", "arm_left") in bound[0]
+    assert any(("x_sat", "arm_left") in b for b, _, _ in binder.recorded)
+
 FOLLOW = HEADER + """program follow {
     actions {
         touch(f_hand_left, hand_left) <| reach(x_sat, arm_left)

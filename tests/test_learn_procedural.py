@@ -188,6 +188,28 @@ def test_a_failure_moves_a_binding_behind_the_untried_ones():
     assert p.pending == 1 and p.rank(REACH.text, c)[0]["reach.effector"] == "arm_both"
 
 
+
+def test_estimate_is_the_score_rank_gives_and_draws_no_tie_break(trained):
+    """``estimate`` rates one binding as ``scores`` does (a composite by the product of its
+    objectives'), without drawing from the policy's random generator: asking it changes no
+    later ranking."""
+    from cbl.learn.binder import ProceduralBinder, to_pairs
+
+    for c in held_out(40, seed=5):
+        for key in (REACH.text, TOUCH_REACH.text):
+            for b, score in trained.scores(key, c):
+                assert trained.estimate(key, c, b) == pytest.approx(score)
+    a, b = policy(4), policy(4)
+    c = held_out(1, seed=4)[0]
+    a.estimate(REACH.text, c, {"reach.sensor": "x_sat", "reach.effector": "arm_left"})
+    assert [a.rank(REACH.text, c) for _ in range(5)] == [b.rank(REACH.text, c) for _ in range(5)]
+    binder = ProceduralBinder(trained)
+    large = next(x for x in held_out(40, seed=6) if x["volume"] > 0.004)
+    both, left = (to_pairs(REACH, {"reach.sensor": "x_sat", "reach.effector": e})
+                  for e in ("arm_both", "arm_left"))
+    assert binder.prefers(REACH, large, both, left) and not binder.prefers(REACH, large, left, both)
+    assert not binder.prefers(REACH, large, both, both)  # strictly better only
+
 def test_a_binding_that_fails_in_one_context_gets_a_cell_of_its_own():
     """The right arm works on the small ball on the right and fails on the large ball again and
     again, where nothing else has been tried yet: the failures alone part the large ball from

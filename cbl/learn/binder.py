@@ -24,6 +24,14 @@ class ProceduralBinder:
         self._register(action)
         return [to_pairs(action, b) for b in self.policy.rank(action.text, context, only)]
 
+    def prefers(self, action: ControllerAction, context: Mapping[str, object], better: Binding,
+                than: Binding) -> bool:
+        """Does psi rate ``better`` strictly above ``than`` in ``context``?"""
+        self._register(action)
+        rate = self.policy.estimate
+        return rate(action.text, context, to_slots(action, better)) > \
+            rate(action.text, context, to_slots(action, than))
+
     def record(self, action: ControllerAction, context: Mapping[str, object], binding: Binding,
                success: bool) -> None:
         if self.learning:

@@ -187,26 +187,39 @@ class ProceduralPolicy:
                only: Collection[str] | None = None) -> list[tuple[Binding, float]]:
         """``rank`` with each binding's estimated Pr(success) (a composite's: the product of
         its objectives')."""
+        choices = self._choices(action_key)
+        allowed = [i for i in range(len(choices)) if choices.allowed(i, only)]
+        p = self._estimates(action_key, context, allowed)
+        tie = self.rng.permutation(len(allowed))
+        order = sorted(range(len(allowed)), key=lambda k: (-p[k], tie[k]))
+        return [(choices.binding(allowed[k]), float(p[k])) for k in order]
+
+    def estimate(self, action_key: str, context: Context, binding: Mapping[str, str]) -> float:
+        """Pr(success) of one binding in ``context``, as :meth:`scores` rates it (no random
+        tie-break drawn)."""
+        i = self._choices(action_key).index(binding)
+        return float(self._estimates(action_key, context, [i])[0])
+
+    def _choices(self, action_key: str) -> ActionChoices:
+        comp = self._composite(action_key)
+        return self._model(action_key).choices if comp is None else comp.choices
+
+    def _estimates(self, action_key: str, context: Context, allowed: list[int]) -> np.ndarray:
+        """Pr(success) of the bindings ``allowed`` (indices into the action's choices): Laplace's
+        estimate in the context's cell, for a composite the product of its objectives'."""
         x = self.encoder.encode(context)[None, :]
         comp = self._composite(action_key)
         if comp is None:
             m = self._model(action_key)
-            choices = m.choices
-            allowed = [i for i in range(len(choices)) if choices.allowed(i, only)]
             c = m.counts[int(m.leaves(x)[0])]
-            p = laplace(c[allowed, 0], c[allowed, 1])
-        else:
-            choices = comp.choices
-            allowed = [i for i in range(len(choices)) if choices.allowed(i, only)]
-            p = np.ones(len(allowed))
-            for key, idx in comp.parts:
-                m = self.models[key]
-                c = m.counts[int(m.leaves(x)[0])]
-                ix = [idx[i] for i in allowed]
-                p *= laplace(c[ix, 0], c[ix, 1])
-        tie = self.rng.permutation(len(allowed))
-        order = sorted(range(len(allowed)), key=lambda k: (-p[k], tie[k]))
-        return [(choices.binding(allowed[k]), float(p[k])) for k in order]
+            return laplace(c[allowed, 0], c[allowed, 1])
+        p = np.ones(len(allowed))
+        for key, idx in comp.parts:
+            m = self.models[key]
+            c = m.counts[int(m.leaves(x)[0])]
+            ix = [idx[i] for i in allowed]
+            p *= laplace(c[ix, 0], c[ix, 1])
+        return p
 
     def psi(self, action_key: str, context: Context,
             only: Collection[str] | None = None) -> Binding | None:

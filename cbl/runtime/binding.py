@@ -72,6 +72,12 @@ def mounts_agree(combo: tuple[tuple[str, str], ...], robot: Robot | None) -> boo
 
 
 class Binder(Protocol):
+    """Ranks and learns. A binder with a model of the context may also have ``prefers(action,
+    context, better, than) -> bool``, whether it rates ``better`` strictly above ``than``
+    there: the interpreter asks it when a choice made before a context feature was perceived
+    may be made again (:class:`cbl.learn.binder.ProceduralBinder` has it; a binder without it
+    never changes a choice so)."""
+
     def rank(self, action: ControllerAction, context: Context, only: Collection[str] | None) -> list[Binding]:
         """Compatible bindings for this context, best first."""
 

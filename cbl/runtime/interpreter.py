@@ -146,6 +146,8 @@ class Interpreter:
         self._candidates: dict[tuple[str, str, frozenset[str] | None], list[tuple[str, str]]] = {}
         self._had_reference: set[str] = set()  # controllers that have had a reference since their last loss this episode
         self._driven: set[str] = set()  # controllers that ended a step they ran at 0 or 1
+        # controllers psi chose while context features were unknown -> those features
+        self._provisional: dict[str, frozenset[str]] = {}
         self._ran: tuple[str, ...] = ()  # the controllers that ran on the last tick
         self._earned: set[str] = set()  # controllers engaged at a rewarded or goal transition
         self._wins: list[tuple[ControllerAction, dict[str, object], Binding]] = []
@@ -208,6 +210,7 @@ class Interpreter:
         self._predicates.clear()
         self._had_reference.clear()
         self._driven.clear()
+        self._provisional.clear()
         self._ran = ()
 
     @property
@@ -529,7 +532,9 @@ class Interpreter:
         hand, ``touch`` means that touch, the one whose predicate the state reports, not a
         touch with another hand. Within that, a binding under test keeps running; one that
         failed is not tried again this episode until every option has failed (the paper's
-        cycle-through); otherwise the binder's ranking (psi) decides."""
+        cycle-through); otherwise the binder's ranking (psi) decides. A choice psi made while
+        a context feature was unknown (a moving ball's velocity at its first sight) is made
+        again at the first step that begins with it perceived (:meth:`_choose_again`)."""
         compatible = self._compatible.get((action.text, self.only))
         if compatible is None:
             compatible = compatible_bindings(action, self.checked.robot, self.only)
@@ -542,9 +547,12 @@ class Interpreter:
         cyc = self._cycles.setdefault(action.text, _Cycle(action))
         if cyc.current is not None and (cyc.pending or cyc.succeeded) \
                 and self._keeps_engaged(run, action, cyc.current):
+            if self._informed(action, cyc.current):
+                self._choose_again(action, cyc, compatible)
             return cyc.current
         self._settle(cyc)
-        ranking = [b for b in self.binder.rank(action, self.plant.context(), self.only) if b in compatible]
+        context = self.plant.context()
+        ranking = [b for b in self.binder.rank(action, context, self.only) if b in compatible]
         ranking = ranking or compatible
         fresh = [b for b in ranking if b not in cyc.failed]
         keeping: list[Binding] = []
@@ -553,11 +561,70 @@ class Interpreter:
             fresh = ranking
         else:
             keeping = [b for b in fresh if self._keeps_engaged(run, action, b)]
+            if keeping and self._informed(action, keeping[0]) and \
+                    self._prefers(action, context, fresh[0], keeping[0]):
+                keeping = []  # the engaged controllers were chosen before the context was known
         cyc.current = self._with_references(keeping or fresh)
         cyc.pending = False
         cyc.succeeded = False
         cyc.losses = 0
+        self._note_unknown(action, cyc.current, context)
         return cyc.current
+
+    def _note_unknown(self, action: ControllerAction, binding: Binding,
+                      context: Mapping[str, object]) -> None:
+        """Remember which context features were unknown when psi chose ``binding`` (a moving
+        ball's velocity at its first sight): that choice is made again once they are known
+        (:meth:`_informed`). A controller kept because it is engaged keeps what it was
+        chosen with."""
+        unknown = frozenset(k for k, v in context.items() if v is None)
+        for p, (s, e) in zip(action.primitives, binding):
+            key = controller_key(p.potential, s, e)
+            if key in self._driven:
+                continue  # engaged before this choice: not chosen now
+            if unknown:
+                self._provisional[key] = unknown
+            else:
+                self._provisional.pop(key, None)
+
+    def _informed(self, action: ControllerAction, binding: Binding) -> bool:
+        """Was one of ``binding``'s controllers chosen while a context feature was unknown
+        that is known now? Asked once: such a controller is no longer provisional."""
+        if not self._provisional:
+            return False
+        context = self.plant.context()
+        informed = False
+        for p, (s, e) in zip(action.primitives, binding):
+            key = controller_key(p.potential, s, e)
+            unknown = self._provisional.get(key)
+            if unknown and any(context.get(k) is not None for k in unknown):
+                del self._provisional[key]
+                informed = True
+        return informed
+
+    def _prefers(self, action: ControllerAction, context: Mapping[str, object],
+                 better: Binding, than: Binding) -> bool:
+        """Does the binder's model rate ``better`` strictly above ``than`` in ``context``? A
+        binder without one (no procedural model) never does."""
+        prefers = getattr(self.binder, "prefers", None)
+        return better != than and prefers is not None and bool(prefers(action, context, better, than))
+
+    def _choose_again(self, action: ControllerAction, cyc: _Cycle, compatible: list[Binding]) -> None:
+        """psi chose ``cyc.current`` before the context was known, and now it is: the choice
+        is made again with what is perceived now. A better-rated binding replaces the current
+        one, which is let go unjudged (it answered a question asked without the facts); the
+        outcome of whichever binding runs on is recorded with the context of this choice."""
+        context = self.plant.context()
+        ranking = [b for b in self.binder.rank(action, context, self.only)
+                   if b in compatible and b not in cyc.failed]
+        if cyc.context is not None:
+            cyc.context = dict(context)
+        if not ranking:
+            return
+        best = self._with_references(ranking)
+        if self._prefers(action, context, best, cyc.current):
+            cyc.current, cyc.pending, cyc.succeeded, cyc.losses = best, False, False, 0
+            cyc.context = None
 
     def _with_references(self, ranked: list[Binding]) -> Binding:
         """The best-ranked binding among those whose feedback signals are defined now for the
