@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
 import sys
 from types import ModuleType
@@ -18,6 +19,12 @@ from cbl import __version__
 from cbl.errors import CblError, CblUsageError
 
 COMMANDS = ("check", "fmt", "run", "learn", "query", "repl", "view")
+
+
+# Rerun's SDK logs a lost viewer itself, twice, as coloured Rust ERROR lines (the gRPC write,
+# then the flush at close); cbl says it once, in its own words, when the recording closes
+# (cbl.commands.run). Its other warnings stay; a RUST_LOG the user set is left as it is.
+RERUN_LOG = "warn,re_grpc_client=off,re_sdk::recording_stream=off"
 
 
 def _terminate(signum, frame):
@@ -30,6 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     debug = "--debug" in args_in
     if argv is None:  # (the real command line, not a test calling main)
         signal.signal(signal.SIGTERM, _terminate)
+        os.environ.setdefault("RUST_LOG", RERUN_LOG)  # read when rerun is first imported
     try:
         return _dispatch(args_in)
     except KeyboardInterrupt:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -236,7 +237,8 @@ def test_a_link_given_as_an_output_stays_a_link_and_its_target_is_written(tmp_pa
 def test_a_viewer_that_goes_away_mid_run_loses_no_result_of_the_run(tmp_path):
     """A live run whose viewer ends before the run does (a gRPC sink killed mid-run): the run
     finishes, prints its report, saves its progress and summary, and says in one line that the
-    recording failed, exit 1. Before, the recorder's error at close lost the report and the
+    recording failed, exit 1, with no Rust log of rerun's beside it (its two coloured ERROR
+    lines said the same). Before, the recorder's error at close lost the report and the
     summary (exit 2)."""
     import socket
     import time
@@ -253,7 +255,8 @@ def test_a_viewer_that_goes_away_mid_run_loses_no_result_of_the_run(tmp_path):
                                 "--experiment", "staged", "--episodes", "150", "--plant", "kinematic",
                                 "--connect", f"rerun+http://127.0.0.1:{port}/proxy", "--summary", "s.json",
                                 "--progress", "p.json"], cwd=tmp_path, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
+                               stderr=subprocess.PIPE, text=True,
+                               env={k: v for k, v in os.environ.items() if k != "RUST_LOG"})
         deadline = time.time() + 120
         while time.time() < deadline and not (tmp_path / "p.json").exists():
             time.sleep(0.05)
@@ -267,6 +270,7 @@ def test_a_viewer_that_goes_away_mid_run_loses_no_result_of_the_run(tmp_path):
     assert json.loads((tmp_path / "p.json").read_text())["done"] is True
     last = [line for line in err.splitlines() if line.startswith("cbl:")]
     assert len(last) == 1 and "failed" in last[0] and "the run finished: its progress and summary are saved" in last[0]
+    assert "ERROR" not in err and "re_grpc_client" not in err
 
 
 def test_connect_takes_a_viewers_address_not_a_file(tmp_path):
