@@ -11,8 +11,11 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from cbl.record.readback import read_recording
 
+ROOT = Path(__file__).resolve().parents[1]
 PROGRAM = Path(__file__).parent / "programs" / "planar.cbl"
 
 
@@ -552,3 +555,34 @@ def test_the_workers_of_a_learn_killed_with_sigkill_end_with_it(tmp_path):
     while time.time() < deadline and any(_alive(w) for w in workers):
         time.sleep(0.05)
     assert not any(_alive(w) for w in workers)
+
+
+@pytest.mark.slow
+def test_a_resumed_mujoco_recording_goes_on_where_the_stopped_one_would_have(tmp_path):
+    """The README's run, short: staged on Dexter in MuJoCo, killed after two saved episodes
+    and resumed. The resumed episodes' recording starts with the next episode, at the tick
+    and sim_time the uninterrupted run's has there (over every per-tick row of the MuJoCo
+    recorder's entities), and the results are the same (the planar test above checks the
+    same on a plant without a 3-D scene)."""
+    def args(progress: str, rrd: str) -> list[str]:
+        return ["run", str(ROOT / "programs" / "experiments.cbl"), "--experiment", "staged",
+                "--episodes", "5", "--progress", progress, "--record", rrd]
+
+    p = cbl(*args("whole.json", "whole.rrd"), cwd=tmp_path)
+    assert p.wait(timeout=600) == 0, p.stderr.read()
+    expected = records(tmp_path / "whole.json")
+    p = cbl(*args("cut.json", "cut.rrd"), cwd=tmp_path)
+    deadline = time.time() + 600
+    while time.time() < deadline and not ((tmp_path / "cut.json").exists()
+                                          and len(records(tmp_path / "cut.json")) >= 2):
+        time.sleep(0.02)
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait()
+    saved = records(tmp_path / "cut.json")
+    assert 2 <= len(saved) < 5 and saved == expected[:len(saved)]
+    p = cbl(*args("cut.json", "cut.rrd"), "--resume", cwd=tmp_path)
+    assert p.wait(timeout=600) == 0, p.stderr.read()
+    assert records(tmp_path / "cut.json") == expected
+    resumed = _first_ticks(tmp_path / f"cut.from-{len(saved)}.rrd")
+    uninterrupted = _first_ticks(tmp_path / "whole.rrd")
+    assert min(resumed) == len(saved) and resumed == {e: uninterrupted[e] for e in resumed}
