@@ -313,6 +313,22 @@ def test_a_syntax_error_does_not_hide_the_other_declarations_errors(tmp_path):
     assert [e.span.line for e in errs] == [2, 13]
 
 
+
+def test_only_the_unknown_name_errors_of_a_broken_declaration_are_left_out(tmp_path):
+    """A broken program q: the experiment's "unknown program 'q'" follows from it and is left
+    out; the experiment's own mistake, which quotes the same name, is reported (it was left
+    out too while every error quoting 'q' was)."""
+    text = ("robot dexter\npotential press : f -> theta = quadratic(reference = 2.0)\n"
+            "program q {\n    actions { press(f, hand) }\n    state (\n}\n"
+            "experiment q {\n    program q\n    trials 3\n}\n")
+    got = [(e.span.line, e.message.split(";")[0]) for e in errors_of(text, tmp_path)]
+    assert got == [(6, "unexpected '}'"),
+                   (7, "experiment 'q' has no stage (write: stage N episodes { ... })")], got
+    staged = text.replace("trials 3\n", "trials 3\n    stage 5 episodes { scenes small_front }\n")
+    got = [e.message for e in errors_of(staged, tmp_path)]
+    assert not any("unknown program" in m for m in got) and len(got) == 1, got
+
+
 def test_a_rule_action_of_a_program_that_lists_none_names_no_empty_list(tmp_path):
     errs = errors_of(PRELUDE + "program p { actions { } state (reach) policy { (_) => reach(x, arm) } limit 5 }",
                      tmp_path)

@@ -109,10 +109,12 @@ class _Loader:
             unknown = robot is None and len(self.errors) > errors_before
             checked, errors = check_modules([m for m, _ in self.modules], robot, root, unknown)
             seen = {e.span for e in self.errors}  # (a number the parser refused, then 0)
-            # an error naming a declaration that did not parse is that one's consequence
-            named = [f"'{n}'" for n in self.hidden]
+            # "unknown ... 'NAME'" of a declaration that did not parse is that one's consequence;
+            # another error that quotes the name is not ("experiment 'q' has no stage")
+            consequence = re.compile("unknown [^']*'(?:" + "|".join(map(re.escape, self.hidden))
+                                     + ")'") if self.hidden else None
             self.errors += [e for e in errors if e.span not in seen
-                            and not any(n in e.message for n in named)]
+                            and not (consequence and consequence.search(e.message))]
         if self.errors:
             for e in self.errors:
                 if e.source is None and e.span is not None:
