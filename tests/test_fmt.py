@@ -136,6 +136,14 @@ def test_idempotent_with_comments(spec_text, programs_dir):
         assert [c.text for c in parse(once).comments] == [c.text for c in parse(t).comments]
 
 
+
+def test_the_shipped_programs_are_in_canonical_form(programs_dir):
+    """`cbl fmt --check programs/*.cbl` passes: what a newcomer reads is what the formatter
+    writes (saccade_track.cbl was not, until session 20)."""
+    for p in sorted(programs_dir.glob("*.cbl")):
+        text = p.read_text()
+        assert format_module(parse(text)) == text, f"{p.name} is not in canonical form"
+
 def test_numbers():
     out = format_module(parse("program p { limit 20 reward 1 at () learn q(a = 2, b = 0.1, "
                               "c = [1, 2.5]) procedural tree(max_depth = 3) }"))
