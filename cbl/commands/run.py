@@ -12,6 +12,7 @@ from typing import Any
 
 from cbl.commands import seed
 from cbl.errors import CblUsageError
+from cbl.lang.problems import words
 from cbl.outputs import output_problem
 from cbl.runtime.observer import Observer
 
@@ -155,11 +156,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"policy: {args.save_policy}")
     print(f"progress: {progress}")
     if recording_failed is not None:
-        saved = ["progress", *(["summary"] if args.summary else []),
-                 *(["policy"] if args.save_policy else [])]
-        print(f"cbl: {recording_failed.render()} (the run finished: its "
-              f"{', '.join(saved[:-1]) + ' and ' if len(saved) > 1 else ''}{saved[-1]} "
-              f"{'are' if len(saved) > 1 else 'is'} saved)", file=sys.stderr)
+        kept = ["progress", *(["summary"] if args.summary else []),
+                *(["policy"] if args.save_policy else [])]
+        print(f"cbl: {recording_failed.render()} (the run finished: its {words(kept, 'and')} "
+              f"{'are' if len(kept) > 1 else 'is'} saved)", file=sys.stderr)
         return 1
     if recorder is not None:
         where = recorder.target if recorder.kind != "file" else str(Path(recorder.target).resolve())
