@@ -547,8 +547,10 @@ class Interpreter:
         cyc = self._cycles.setdefault(action.text, _Cycle(action))
         if cyc.current is not None and (cyc.pending or cyc.succeeded) \
                 and self._keeps_engaged(run, action, cyc.current):
-            if self._informed(action, cyc.current):
-                self._choose_again(action, cyc, compatible)
+            if self._provisional:
+                context = self.plant.context()
+                if self._informed(action, cyc.current, context):
+                    self._choose_again(action, cyc, compatible, context)
             return cyc.current
         self._settle(cyc)
         context = self.plant.context()
@@ -561,7 +563,7 @@ class Interpreter:
             fresh = ranking
         else:
             keeping = [b for b in fresh if self._keeps_engaged(run, action, b)]
-            if keeping and self._informed(action, keeping[0]) and \
+            if keeping and self._informed(action, keeping[0], context) and \
                     self._prefers(action, context, fresh[0], keeping[0]):
                 keeping = []  # the engaged controllers were chosen before the context was known
         cyc.current = self._with_references(keeping or fresh)
@@ -578,8 +580,7 @@ class Interpreter:
         (:meth:`_informed`). A controller kept because it is engaged keeps what it was
         chosen with."""
         unknown = frozenset(k for k, v in context.items() if v is None)
-        for p, (s, e) in zip(action.primitives, binding):
-            key = controller_key(p.potential, s, e)
+        for key in _keys(action, binding):
             if key in self._driven:
                 continue  # engaged before this choice: not chosen now
             if unknown:
@@ -587,15 +588,12 @@ class Interpreter:
             else:
                 self._provisional.pop(key, None)
 
-    def _informed(self, action: ControllerAction, binding: Binding) -> bool:
+    def _informed(self, action: ControllerAction, binding: Binding,
+                  context: Mapping[str, object]) -> bool:
         """Was one of ``binding``'s controllers chosen while a context feature was unknown
-        that is known now? Asked once: such a controller is no longer provisional."""
-        if not self._provisional:
-            return False
-        context = self.plant.context()
+        that is known in ``context``? Asked once: such a controller is no longer provisional."""
         informed = False
-        for p, (s, e) in zip(action.primitives, binding):
-            key = controller_key(p.potential, s, e)
+        for key in _keys(action, binding):
             unknown = self._provisional.get(key)
             if unknown and any(context.get(k) is not None for k in unknown):
                 del self._provisional[key]
@@ -609,12 +607,12 @@ class Interpreter:
         prefers = getattr(self.binder, "prefers", None)
         return better != than and prefers is not None and bool(prefers(action, context, better, than))
 
-    def _choose_again(self, action: ControllerAction, cyc: _Cycle, compatible: list[Binding]) -> None:
+    def _choose_again(self, action: ControllerAction, cyc: _Cycle, compatible: list[Binding],
+                      context: Mapping[str, object]) -> None:
         """psi chose ``cyc.current`` before the context was known, and now it is: the choice
         is made again with what is perceived now. A better-rated binding replaces the current
         one, which is let go unjudged (it answered a question asked without the facts); the
         outcome of whichever binding runs on is recorded with the context of this choice."""
-        context = self.plant.context()
         ranking = [b for b in self.binder.rank(action, context, self.only)
                    if b in compatible and b not in cyc.failed]
         if cyc.context is not None:
