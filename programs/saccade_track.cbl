@@ -6,16 +6,13 @@ potential saccade : theta -> theta = quadratic(reference = sampled)
 potential track   : q -> theta     = quadratic(reference = center)
 
 program saccade_track {
-    actions {
-        saccade(theta, head)
-        track(q, head)
-    }
+    actions { saccade(theta, head)   track(q, head) }
     state (saccade, track)
     policy {
-        (X, X) => track    # look first
-        (_, -) => saccade  # no feature in view: move the head to a sampled configuration
-        (_, 0) => track    # feature in view: centre it
+        (X, X) => track            # look first
+        (_, -) => saccade          # no feature in view: move the head to a sampled configuration
+        (_, 0) => track            # feature in view: centre it
     }
     goal (_, 1)
-    limit 20  # at most 20 action executions per run
+    limit 20                          # at most 20 action executions per run
 }

@@ -138,9 +138,12 @@ def test_idempotent_with_comments(spec_text, programs_dir):
 
 
 def test_the_shipped_programs_are_in_canonical_form(programs_dir):
-    """`cbl fmt --check programs/*.cbl` passes: what a newcomer reads is what the formatter
-    writes (saccade_track.cbl was not, until session 20)."""
+    """What a newcomer reads is what the formatter writes, but for saccade_track.cbl: that
+    one is LANGUAGE.md's text verbatim (test_programs.py), and the spec's layout is not the
+    formatter's (one line of actions, comments aligned by hand)."""
     for p in sorted(programs_dir.glob("*.cbl")):
+        if p.name == "saccade_track.cbl":
+            continue
         text = p.read_text()
         assert format_module(parse(text)) == text, f"{p.name} is not in canonical form"
 
