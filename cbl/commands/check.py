@@ -1,4 +1,4 @@
-"""Check programs: syntax, names, types, resources and every rule of the language.
+"""check programs: syntax, names, types, resources and every rule of the language
 
 Prints each error as FILE:LINE:COL: error: MESSAGE with the line and a caret; exits 1 on any
 error, 0 when every file is clean.

@@ -1,4 +1,4 @@
-"""Format programs in the canonical form (comments kept).
+"""format programs in the canonical form (comments kept)
 
 Prints the formatted text; --write rewrites the files in place; --check only reports the
 files that would change and exits 1 if there are any.

@@ -21,7 +21,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--episodes", type=int, metavar="N", help="cap the episodes of each trial")
     p.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 1)), metavar="J",
                    help="parallel processes (default: one per core)")
-    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--seed", type=seed, default=0,
+                   help="seed of the run: trial k of each experiment is seeded by (SEED, k) (default 0)")
     p.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic", "planar"),
                    help="mujoco: full physics (default); kinematic: the light model of docs/kinematic.md")
     p.add_argument("--physics-hz", type=float, metavar="HZ",

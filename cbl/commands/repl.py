@@ -1,4 +1,4 @@
-"""an interactive session: type declarations, check them at once, run actions and programs live.
+"""an interactive session: type declarations, check them at once, run actions and programs live
 
 Reads from a terminal with highlighting, completion and history, or line by line from a pipe
 (exit status 1 if any line failed). :help inside lists the commands.

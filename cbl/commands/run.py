@@ -28,7 +28,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="episodes (default: the experiment's, or 5 for a program)")
     p.add_argument("--scene", action="append", metavar="NAME",
                    help="scene(s) to draw episodes from (repeatable; default: the stage's, or all)")
-    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--seed", type=seed, default=0,
+                   help="seed of the scenes' draws, exploration and psi's ties, with --trial (default 0)")
     p.add_argument("--trial", type=seed, default=0, help="which trial of the experiment (seeds it)")
     p.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic", "planar"),
                    help="mujoco: full physics (default); kinematic: the light model of docs/kinematic.md")
