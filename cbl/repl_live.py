@@ -320,7 +320,7 @@ class Live:
 
 def action_symbols(report: RunReport, checked: CheckedProgram) -> list[tuple[str, str]]:
     """The last action's controllers and their symbols, for a one-action run."""
-    from cbl.runtime.interpreter import controller_key
+    from cbl.runtime.binding import controller_key
 
     top = [t for t in report.result.transitions if t.depth == 0]
     prog = checked.programs[report.program]

@@ -153,7 +153,7 @@ def test_a_contact_lost_once_is_left_to_the_count_of_losses(by_hand):
     loses contact a failure. One lost contact is not enough to fail the hand that had it (a
     fingertip bouncing off the ball): the next step binds the same hand again, and the hand
     fails only at its third loss or at the episode's end."""
-    from cbl.runtime.interpreter import LOSSES_TO_FAIL
+    from cbl.runtime.cycle import LOSSES_TO_FAIL
     from cbl.runtime.policy import RulePolicy
 
     class LostIsFailure(RulePolicy):
@@ -554,22 +554,35 @@ def test_a_lost_reference_counts_once_until_it_is_had_again(monkeypatch):
     from cbl.lang.load import load_program
     from cbl.learn import trial as T
     from cbl.plants import make_plant, run_params
+    from cbl.runtime import cycle as C
     from cbl.runtime import interpreter as I
 
     checked = load_program(Path(__file__).parents[1] / "programs" / "experiments.cbl")
     counted: dict[tuple, list[int]] = {}
-    original = I.Interpreter._fail_using
+    where = {"episode": None, "steps": 0}  # the episode running, and its steps so far
+    original, run_episode, step = C.CycleThrough._fail_using, I.Interpreter.run_episode, I.Interpreter._step
 
     def watched(self, failed, *, losses=0):
         if losses:
             for cyc in self._cycles.values():
                 if (cyc.current is not None and cyc.current not in cyc.failed
-                        and I._keys(cyc.action, cyc.current) & failed):
-                    key = (self._episode, cyc.action.text, cyc.current)
-                    counted.setdefault(key, []).append(len(self._transitions))
+                        and C.keys_of(cyc.action, cyc.current) & failed):
+                    key = (where["episode"], cyc.action.text, cyc.current)
+                    counted.setdefault(key, []).append(where["steps"])
         return original(self, failed, losses=losses)
 
-    monkeypatch.setattr(I.Interpreter, "_fail_using", watched)
+    def episode(self, program, **kw):
+        where["episode"], where["steps"] = (kw.get("scene"), kw.get("seed")), 0
+        return run_episode(self, program, **kw)
+
+    def counting(self, *a, **kw):
+        t = step(self, *a, **kw)
+        where["steps"] += 1
+        return t
+
+    monkeypatch.setattr(C.CycleThrough, "_fail_using", watched)
+    monkeypatch.setattr(I.Interpreter, "run_episode", episode)
+    monkeypatch.setattr(I.Interpreter, "_step", counting)
     plan = T.plan_of(checked.experiments["concurrent"], seed=0, trial=0, episodes=40)
     T.run_trial(checked, plan, make_plant("kinematic", checked.robot),
                 params=run_params("kinematic", checked.robot), greedy_runs=False)

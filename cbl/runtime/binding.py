@@ -23,6 +23,16 @@ from cbl.runtime.results import Binding
 Context = Mapping[str, object]
 
 
+def controller_key(potential: str, sensor: str, effector: str) -> str:
+    """The name of the controller a primitive makes with these resources: ``reach(x_sat, arm_left)``."""
+    return f"{potential}({sensor}, {effector})"
+
+
+def keys_of(action: ControllerAction, binding: Binding) -> set[str]:
+    """The controllers ``binding`` makes of ``action``'s primitives."""
+    return {controller_key(p.potential, s, e) for p, (s, e) in zip(action.primitives, binding)}
+
+
 def primitive_pairs(p: PrimitiveDef, robot: Robot | None, only: Collection[str] | None) -> list[tuple[str, str]]:
     sensors = _restrict(p.sensor.candidates, only)
     effectors = _restrict(p.effector.candidates, only)
