@@ -55,7 +55,8 @@ def _init(file: str, plant: dict[str, Any]) -> None:
 def _evaluate(job: tuple[str, str, int, str, str, int]) -> tuple[str, int, str, list[tuple[float, int, bool]]]:
     """(path, condition, trial, scene, phase, runs) -> the runs' (reward per transition,
     transitions, goal)."""
-    from cbl.learn.trial import interpreter_for, learner_from_policy, load_trial
+    from cbl.learn.learner import interpreter_for, learner_from_policy
+    from cbl.learn.trial_file import load_trial
 
     path, cond, trial, scene, phase, runs = job
     doc = load_trial(Path(path))
@@ -90,7 +91,7 @@ def _reported_trials(run: Path, cond: str) -> list[int] | None:
 
 def _trials(ap: argparse.ArgumentParser, run: Path, conditions: list[str]) -> dict[str, list[dict[str, Any]]]:
     from cbl.errors import CblError
-    from cbl.learn.trial import load_trial
+    from cbl.learn.trial_file import load_trial
 
     docs: dict[str, list[dict[str, Any]]] = {}
     for cond in conditions:

@@ -56,7 +56,9 @@ def run_one(job: tuple[str, int, int, str]) -> tuple[str, int, dict[str, Any]]:
     mode, trial, episodes, plant_kind = job
     from cbl.lang.load import load_program
     from cbl.learn.procedural import ProceduralPolicy
-    from cbl.learn.trial import new_learner, on_plant, plan_of, run_trial, with_program
+    from cbl.learn.learner import new_learner
+    from cbl.learn.plan import on_plant, plan_of, with_program
+    from cbl.learn.trial import run_trial
     from cbl.plants import make_plant, run_params
 
     class RulePsi(ProceduralPolicy):

@@ -51,7 +51,8 @@ def sample(plant_kind: str, trials: int, episodes: int, **options: float) -> dic
     from cbl.lang.load import load_program
     from cbl.learn import binder as binder_mod
     from cbl.learn import declarative, procedural
-    from cbl.learn.trial import plan_of, run_trial
+    from cbl.learn.plan import plan_of
+    from cbl.learn.trial import run_trial
     from cbl.plants import make_plant
 
     checked = load_program(FILE)

@@ -43,7 +43,9 @@ def main() -> None:
     a = ap.parse_args()
 
     from cbl.lang.load import load_program
-    from cbl.learn.trial import interpreter_for, learner_from_policy, plan_of, run_trial
+    from cbl.learn.learner import interpreter_for, learner_from_policy
+    from cbl.learn.plan import plan_of
+    from cbl.learn.trial import run_trial
     from cbl.plants import make_plant, rate_options, run_params
     from cbl.runtime.interpreter import Interpreter
 

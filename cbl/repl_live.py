@@ -134,7 +134,7 @@ class Live:
         if checked.robot is None:
             raise CblUsageError("no robot to run on: :load a file, or declare `robot NAME`")
         plant = self.plant_for(checked.robot)
-        from cbl.learn.trial import interpreter_for
+        from cbl.learn.learner import interpreter_for
 
         observers: list[Any] = [RunPrinter(self.write, quiet=(program,) if action else ())]
         recorder = self._recorder(checked, program)
@@ -175,7 +175,7 @@ class Live:
         return self.last
 
     def _learner(self, checked: CheckedProgram, program: str) -> Any:
-        from cbl.learn.trial import new_learner
+        from cbl.learn.learner import new_learner
 
         prog = checked.programs[program]
         kept = self.learners.get(program)
@@ -208,7 +208,7 @@ class Live:
         if learner is None:
             raise CblUsageError(f"program '{program}' has learned nothing in this session yet: "
                                 f":run {program} first, or :policy load a policy of it")
-        from cbl.learn.trial import Plan
+        from cbl.learn.plan import Plan
 
         episodes = self.episodes.get(program, 0)
         plan = Plan(program=program, stages=(), seed=self.seed,
@@ -223,7 +223,7 @@ class Live:
         """Make a saved policy the session's learner of its program: later runs of it start
         from it and learn on. Its sampled references become the session's."""
         from cbl.learn.store import load_policy
-        from cbl.learn.trial import learner_from_policy
+        from cbl.learn.learner import learner_from_policy
 
         if checked.robot is None:
             raise CblUsageError("no robot: :load the file of the program the policy is for")

@@ -9,7 +9,7 @@ from cbl.repl_printer import state_text
 
 
 def policy_lines(program: ProgramDef, learner: Any = None) -> list[str]:
-    """The program's policy as text; ``learner`` (a :class:`cbl.learn.trial.Learner`) adds the
+    """The program's policy as text; ``learner`` (a :class:`cbl.learn.learner.Learner`) adds the
     greedy action of every state its Q-table has seen and its procedural trees."""
     actions = [a.text for a in program.actions]
     out = [f"program {program.name}: state ({', '.join(i.name for i in program.state)})"]

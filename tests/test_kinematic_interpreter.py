@@ -552,6 +552,7 @@ def test_a_lost_reference_counts_once_until_it_is_had_again(monkeypatch):
     one binding are never counted on consecutive steps (before, 7 bindings in 80 concurrent
     episodes were failed by such counts, some of them the hand the paper's rule picks)."""
     from cbl.lang.load import load_program
+    from cbl.learn import plan as P
     from cbl.learn import trial as T
     from cbl.plants import make_plant, run_params
     from cbl.runtime import cycle as C
@@ -583,7 +584,7 @@ def test_a_lost_reference_counts_once_until_it_is_had_again(monkeypatch):
     monkeypatch.setattr(C.CycleThrough, "_fail_using", watched)
     monkeypatch.setattr(I.Interpreter, "run_episode", episode)
     monkeypatch.setattr(I.Interpreter, "_step", counting)
-    plan = T.plan_of(checked.experiments["concurrent"], seed=0, trial=0, episodes=40)
+    plan = P.plan_of(checked.experiments["concurrent"], seed=0, trial=0, episodes=40)
     T.run_trial(checked, plan, make_plant("kinematic", checked.robot),
                 params=run_params("kinematic", checked.robot), greedy_runs=False)
     assert counted, "no loss of a reference in 40 episodes: the test shows nothing"

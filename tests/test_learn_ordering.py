@@ -15,7 +15,8 @@ import pytest
 
 from cbl.lang.load import load_program
 from cbl.learn.curves import curve_of, shared_optima
-from cbl.learn.trial import plan_of, run_trial
+from cbl.learn.plan import plan_of
+from cbl.learn.trial import run_trial
 from cbl.plants import make_plant, run_params
 
 pytestmark = pytest.mark.slow

@@ -199,7 +199,7 @@ def test_check_program():
 
 
 def test_a_trial_file_that_cannot_be_written_says_so(tmp_path):
-    from cbl.learn.trial import save_trial
+    from cbl.learn.trial_file import save_trial
 
     blocker = tmp_path / "trials"
     blocker.write_text("a file where the folder should be")
@@ -210,7 +210,7 @@ def test_a_trial_file_that_cannot_be_written_says_so(tmp_path):
 def test_a_trial_file_of_policy_format_1_is_refused_naming_the_file(tmp_path):
     """A run saved before psi was learned per objective does not resume silently with its
     per-composite models: the trial file and the reason, one line."""
-    from cbl.learn.trial import TRIAL_FORMAT, TRIAL_VERSION, load_trial
+    from cbl.learn.trial_file import load_trial, TRIAL_FORMAT, TRIAL_VERSION
 
     policy = learned()
     policy["version"] = 1
@@ -247,7 +247,7 @@ def test_a_policy_is_checked_against_the_program_and_robot_it_is_loaded_for():
     its procedural policy binds are that robot's: a policy of another program or robot is one
     clear error, not a run that binds resources the robot lacks."""
     from cbl.lang.load import load_program
-    from cbl.learn.trial import learner_from_policy
+    from cbl.learn.learner import learner_from_policy
 
     checked = load_program(Path(__file__).parents[1] / "programs" / "reach_touch.cbl")
     n = len(checked.programs["reach_touch"].actions)

@@ -12,8 +12,9 @@ import pytest
 
 from cbl.errors import CblDataError
 from cbl.lang.load import check_text
-from cbl.learn.trial import (learner_from_policy, learning_subprograms, new_learner, plan_of,
-                             run_trial, with_program)
+from cbl.learn.learner import learner_from_policy, learning_subprograms, new_learner
+from cbl.learn.plan import plan_of, with_program
+from cbl.learn.trial import run_trial
 from cbl.plants import make_plant
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +40,7 @@ def checked(tmp_path_factory):
 
 
 def test_a_learning_program_run_by_rules_learns_as_it_runs(checked):
-    from cbl.learn.trial import interpreter_for
+    from cbl.learn.learner import interpreter_for
 
     learner = new_learner(checked, "by_rules", np.random.default_rng(0))
     assert learner.table is None and list(learner.subtables) == ["look"]

@@ -54,7 +54,7 @@ def test_strippath_cycles_and_broken_files(tmp_path):
 def test_an_edited_mesh_or_include_is_another_robot(tmp_path):
     """robot_hash covers what the model loads; dexter's own hash is what it was before
     includes and assets were followed (dexter.xml has neither), so saved runs still resume."""
-    from cbl.learn.trial import robot_hash
+    from cbl.learn.plan import robot_hash
     from cbl.robot import description_files, load_robot
 
     d = tmp_path / "dexter"

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from cbl.lang.load import load_program
-from cbl.learn.trial import new_learner
+from cbl.learn.learner import new_learner
 from cbl.repl_policy import policy_lines
 
 PLANAR = Path(__file__).parent / "programs" / "planar.cbl"

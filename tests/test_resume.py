@@ -124,7 +124,7 @@ def _planar_plan(plant):
     from dataclasses import replace
 
     from cbl.lang.load import load_program
-    from cbl.learn.trial import plan_of
+    from cbl.learn.plan import plan_of
 
     checked = load_program(PROGRAM)
     plan = plan_of(checked.experiments["planar_staged"], seed=1, trial=0, episodes=3)
@@ -138,7 +138,8 @@ def test_a_trial_resumes_only_on_the_plant_it_was_saved_on(tmp_path):
     import pytest
 
     from cbl.errors import CblDataError
-    from cbl.learn.trial import load_trial, run_trial, save_trial
+    from cbl.learn.trial import run_trial
+    from cbl.learn.trial_file import load_trial, save_trial
     from cbl.plants import make_plant
 
     saved_on = (("kind", "planar"),)
@@ -184,7 +185,8 @@ def test_a_trial_resumes_only_with_the_run_parameters_it_was_saved_with(tmp_path
     import pytest
 
     from cbl.errors import CblDataError
-    from cbl.learn.trial import load_trial, run_trial, save_trial
+    from cbl.learn.trial import run_trial
+    from cbl.learn.trial_file import load_trial, save_trial
     from cbl.plants import make_plant
     from cbl.runtime.params import RunParams
 
@@ -226,7 +228,8 @@ def test_episode_records_count_restores_and_older_records_without_the_count_load
     import pytest
 
     from cbl.errors import CblDataError
-    from cbl.learn.trial import load_trial, run_trial, save_trial
+    from cbl.learn.trial import run_trial
+    from cbl.learn.trial_file import load_trial, save_trial
     from cbl.plants import make_plant
 
     checked, plan = _planar_plan((("kind", "planar"),))
@@ -323,7 +326,7 @@ def test_the_robot_hash_covers_the_model_file_of_the_plant_that_reads_it(tmp_pat
     kinematic plant reads robot.toml alone, so an edit of dexter.xml leaves its hash as it was."""
     import shutil
 
-    from cbl.learn.trial import robot_hash
+    from cbl.learn.plan import robot_hash
     from cbl.robot import description_files, load_robot
 
     root = Path(__file__).resolve().parents[1]
@@ -346,7 +349,7 @@ def test_a_refused_resume_names_every_file_that_changed(tmp_path):
     import pytest
 
     from cbl.errors import CblDataError
-    from cbl.learn.trial import _check_resumable
+    from cbl.learn.trial_file import _check_resumable
 
     saved = {"file_hash": "a", "imports_hash": "a", "robot_hash": "a", "seed": 0}
     for changed, says in (({"robot_hash"}, "another version of the robot description (the "
@@ -468,7 +471,9 @@ def test_a_program_without_psi_resumes_with_the_binding_that_last_succeeded(tmp_
     between any two episodes goes on exactly as one that was not."""
     from cbl.lang.checked import StageDef
     from cbl.lang.load import load_program
-    from cbl.learn.trial import Plan, load_trial, on_plant, run_trial
+    from cbl.learn.plan import on_plant, Plan
+    from cbl.learn.trial import run_trial
+    from cbl.learn.trial_file import load_trial
     from cbl.plants import make_plant
 
     checked = load_program(Path(__file__).parents[1] / "programs" / "reach_touch_by_hand.cbl")
@@ -502,7 +507,8 @@ def test_a_plan_saved_naming_the_default_rate_resumes_the_default_run(tmp_path):
     import pytest
 
     from cbl.errors import CblDataError
-    from cbl.learn.trial import _check_resumable, plan_json
+    from cbl.learn.plan import plan_json
+    from cbl.learn.trial_file import _check_resumable
 
     _, plan = _planar_plan(())
     base = plan_json(plan)

@@ -39,7 +39,8 @@ def test_a_bad_scene_range_is_refused_naming_its_key(tmp_path, old, new, words):
 
 def test_a_robot_without_scenes_says_so_when_an_episode_needs_one():
     from cbl.lang.load import load_program
-    from cbl.learn.trial import choose_scene, plan_of
+    from cbl.learn.plan import plan_of
+    from cbl.learn.trial import choose_scene
 
     checked = load_program(Path(__file__).parent / "programs" / "planar.cbl")
     plan = plan_of(checked.experiments["planar_staged"], seed=0, trial=0, episodes=1)

@@ -75,7 +75,9 @@ def run(args: argparse.Namespace) -> int:
     plan, name = _plan(checked, args)
 
     from cbl.learn.store import load_policy, save_policy
-    from cbl.learn.trial import learner_from_policy, new_learner, on_plant, run_trial, with_program
+    from cbl.learn.learner import learner_from_policy, new_learner
+    from cbl.learn.plan import on_plant, with_program
+    from cbl.learn.trial import run_trial
 
     plan = with_program(plan, args.file, checked)  # --resume goes on only with this program
     from cbl.plants import make_plant, run_params
@@ -229,7 +231,7 @@ def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[list[di
     --resume, saved progress is replaced only when its run is finished: an unfinished run, or
     a file that is not CBL progress, is the user's to keep."""
     from cbl.errors import CblDataError
-    from cbl.learn.trial import check_resume, load_trial
+    from cbl.learn.trial_file import check_resume, load_trial
 
     if resume:
         if not progress.exists():
@@ -252,7 +254,7 @@ def _saved_progress(progress: Path, resume: bool, plan, params) -> tuple[list[di
 
 def _plan(checked, args):
     from cbl.lang.checked import StageDef
-    from cbl.learn.trial import Plan, plan_of
+    from cbl.learn.plan import Plan, plan_of
 
     if args.program is None and (args.experiment or checked.experiments):
         name = args.experiment or next(iter(checked.experiments))

@@ -38,7 +38,7 @@ def trial_path(out: Path, condition: str, trial: int) -> Path:
 
 def job_plan(job: TrialJob, checked: Any) -> tuple[Any, RunParams]:
     """The plan and run parameters of ``job``'s trial (what its checkpoint is compared with)."""
-    from cbl.learn.trial import on_plant, plan_of, with_program
+    from cbl.learn.plan import on_plant, plan_of, with_program
     from cbl.plants import run_params
 
     exp = checked.experiments[job.experiment]
@@ -67,7 +67,7 @@ def run_job(job: TrialJob) -> dict[str, Any]:
 def unresumable(jobs: Iterable[TrialJob], checked: Any) -> list[str]:
     """Why each of ``jobs``' saved trials cannot be resumed (none: all can, or have nothing
     saved), found before any trial runs, so that a refused resume changes nothing."""
-    from cbl.learn.trial import check_resume
+    from cbl.learn.trial_file import check_resume
 
     out = []
     for job in jobs:
@@ -84,7 +84,7 @@ def unfinished(jobs: Iterable[TrialJob]) -> tuple[list[str], list[str]]:
     """``CONDITION/trial-NNN.json`` of each of ``jobs``' saved trials that did not finish, and
     of those that cannot be read as trials (with why): neither is replaced by a new run, as
     ``cbl run`` keeps a progress file it cannot read (an empty file holds nothing to lose)."""
-    from cbl.learn.trial import load_trial
+    from cbl.learn.trial_file import load_trial
 
     stopped, unreadable = [], []
     for job in jobs:

@@ -37,7 +37,7 @@ def reward_per_transition(ep: EpisodeResult) -> float:
 
 
 def learner_views(learner: Any) -> dict[str, Any]:
-    """What a recording reads of a learner (``cbl.learn.trial.Learner``): its Q-values per
+    """What a recording reads of a learner (``cbl.learn.learner.Learner``): its Q-values per
     state, named by action, and its procedural trees as text; None where it has neither."""
     views: dict[str, Any] = {"q_values": None, "tree_text": None}
     if getattr(learner, "table", None) is not None:
