@@ -30,6 +30,18 @@ def test_learn_writes_curves_summary_figures_and_policy(tmp_path):
     assert json.loads((o / "policy.json").read_text())["qtable"]["entries"]
     assert "digraph" in (o / "policy.dot").read_text()
     assert len(list((o / "trials" / "planar_staged").glob("trial-*.json"))) == 2
+    # the run ends with its figures: one row per condition, from the summary it wrote
+    goals = sum(r["goal"] for f in sorted((o / "trials" / "planar_staged").glob("trial-*.json"))
+                for r in json.loads(f.read_text())["records"][-10:])
+    assert s["goal_share_at_plateau"] == goals / 20
+    stdout = out.stdout.splitlines()
+    header = next(i for i, line in enumerate(stdout) if line.startswith("condition "))
+    to_90 = s["episodes_to_90_percent_of_plateau"]
+    assert stdout[header + 1].split() == [
+        "planar_staged", "2", "10", f"{s['final_mean']:.2f}", f"{s['plateau']:.2f}",
+        "-" if to_90 is None else str(to_90), f"{100 * s['goal_share_at_plateau']:.1f}%",
+        f"{s['greedy']['mean']:.2f}"]
+    assert "planar_staged: within 10 % of its plateau" in out.stdout
 
 
 def test_learn_unknown_experiment_is_a_usage_error(tmp_path):

@@ -88,3 +88,38 @@ def test_csv_has_a_row_per_condition_and_episode():
     rows = list(csv.DictReader(io.StringIO(curves_csv([c]))))
     assert [r["episode"] for r in rows] == ["0", "1", "2", "3"]
     assert {r["condition"] for r in rows} == {"staged"} and np.isclose(float(rows[0]["mean"]), 1.0)
+
+
+def test_the_goal_share_at_the_plateau_counts_its_last_quarter_of_episodes():
+    from cbl.learn.curves import goal_share_at_plateau
+
+    def doc(goals):
+        return {"records": [{"episode": e, "goal": g} for e, g in enumerate(goals)]}
+
+    # 40 episodes: the plateau is the last 10; 7 of them reached the goal in one trial, 10 in the other
+    a = doc([False] * 30 + [True] * 7 + [False] * 3)
+    b = doc([False] * 30 + [True] * 10)
+    assert goal_share_at_plateau([a, b], 40) == 17 / 20
+    assert goal_share_at_plateau([doc([True] * 200)], 200) == 1.0
+    assert goal_share_at_plateau([a], 9) is None  # too short to have a plateau
+
+
+def test_the_results_table_has_a_row_per_condition_and_says_what_is_missing():
+    from cbl.learn.results_table import results_table
+
+    summary = {
+        "staged": {"trials": 100, "episodes": 200, "final_mean": 0.6312, "plateau": 0.6249,
+                   "episodes_to_90_percent_of_plateau": 13, "goal_share_at_plateau": 0.997,
+                   "greedy": {"mean": 0.68},
+                   "after_switch": [{"switch": 30, "episodes_to_within_10_percent_of_plateau": 41}]},
+        "concurrent": {"trials": 100, "episodes": 200, "final_mean": 0.6, "plateau": 0.59,
+                       "episodes_to_90_percent_of_plateau": None, "goal_share_at_plateau": None,
+                       "greedy": {"mean": None}},
+    }
+    lines = results_table(summary, "OUT/summary.json").splitlines()
+    assert lines[0].split()[:3] == ["condition", "trials", "episodes"]
+    assert lines[1].split() == ["staged", "100", "200", "0.63", "0.62", "13", "99.7%", "0.68"]
+    assert lines[2].split() == ["concurrent", "100", "200", "0.60", "0.59", "-", "-", "-"]
+    assert len({len(line) for line in lines[:2]}) == 1  # columns aligned
+    assert lines[3] == "staged: within 10 % of its plateau 41 episodes after the switch at episode 30"
+    assert "OUT/summary.json has the rest" in lines[-1]

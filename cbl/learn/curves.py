@@ -131,6 +131,16 @@ def own_plateau(curve: Curve) -> float | None:
     return float(np.mean(curve.mean[-max(10, n // 4):]))
 
 
+def goal_share_at_plateau(docs: Sequence[dict[str, Any]], episodes: int) -> float | None:
+    """The share of the plateau's episodes (:func:`own_plateau`'s: the last quarter, at least
+    10) that reached the goal, over every trial in ``docs``."""
+    if episodes < 10:
+        return None
+    first = episodes - max(10, episodes // 4)
+    goals = [bool(r["goal"]) for d in docs for r in d["records"] if r["episode"] >= first]
+    return float(np.mean(goals)) if goals else None
+
+
 def summary_of(curve: Curve, window: int = 10) -> dict[str, Any]:
     """Per condition: trials, episodes, episodes to 90 % of the epsilon-greedy optimum
     (1 - epsilon) and of the condition's own plateau (:func:`own_plateau`), the final mean,

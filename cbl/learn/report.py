@@ -21,7 +21,8 @@ import numpy as np
 from cbl.errors import CblUsageError
 from cbl.lang.checked import CheckedProgram
 from cbl.learn import figures
-from cbl.learn.curves import Curve, curve_of, curves_csv, greedy_per_scene, shared_optima, summary_of
+from cbl.learn.curves import (Curve, curve_of, curves_csv, goal_share_at_plateau, greedy_per_scene,
+                              shared_optima, summary_of)
 from cbl.learn.store import save_policy
 
 
@@ -150,6 +151,7 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
             summary[name]["plant"] = ds[0]["plan"]["plant"]
         summary[name]["optimum_from"] = measured_in
         summary[name]["greedy"] = greedy_per_scene(ds, optimum)
+        summary[name]["goal_share_at_plateau"] = goal_share_at_plateau(ds, len(c.mean))
         written += _policy_outputs(checked, name, ds[-1], out / name)
     if not curves:
         return written
