@@ -187,9 +187,10 @@ class ProceduralPolicy:
                only: Collection[str] | None = None) -> list[tuple[Binding, float]]:
         """``rank`` with each binding's estimated Pr(success) (a composite's: the product of
         its objectives')."""
-        choices = self._choices(action_key)
+        comp = self._composite(action_key)
+        choices = self._choices(action_key, comp)
         allowed = [i for i in range(len(choices)) if choices.allowed(i, only)]
-        p = self._estimates(action_key, context, allowed)
+        p = self._estimates(action_key, comp, context, allowed)
         tie = self.rng.permutation(len(allowed))
         order = sorted(range(len(allowed)), key=lambda k: (-p[k], tie[k]))
         return [(choices.binding(allowed[k]), float(p[k])) for k in order]
@@ -197,18 +198,20 @@ class ProceduralPolicy:
     def estimate(self, action_key: str, context: Context, binding: Mapping[str, str]) -> float:
         """Pr(success) of one binding in ``context``, as :meth:`scores` rates it (no random
         tie-break drawn)."""
-        i = self._choices(action_key).index(binding)
-        return float(self._estimates(action_key, context, [i])[0])
-
-    def _choices(self, action_key: str) -> ActionChoices:
         comp = self._composite(action_key)
+        i = self._choices(action_key, comp).index(binding)
+        return float(self._estimates(action_key, comp, context, [i])[0])
+
+    def _choices(self, action_key: str, comp: Composite | None) -> ActionChoices:
+        """The bindings of ``action_key``: its own, or those of ``comp``, its composite."""
         return self._model(action_key).choices if comp is None else comp.choices
 
-    def _estimates(self, action_key: str, context: Context, allowed: list[int]) -> np.ndarray:
+    def _estimates(self, action_key: str, comp: Composite | None, context: Context,
+                   allowed: list[int]) -> np.ndarray:
         """Pr(success) of the bindings ``allowed`` (indices into the action's choices): Laplace's
-        estimate in the context's cell, for a composite the product of its objectives'."""
+        estimate in the context's cell, for a composite (``comp``) the product of its
+        objectives'."""
         x = self.encoder.encode(context)[None, :]
-        comp = self._composite(action_key)
         if comp is None:
             m = self._model(action_key)
             c = m.counts[int(m.leaves(x)[0])]
