@@ -1,8 +1,11 @@
 """Wall time of the paper's Fig. 5 run (staged, concurrent, flat: 3 x 100 trials x 200 episodes).
 
-By default a sample of trials per condition runs in this process with timers around the plant's
-physics (``plant.step``), the control (controllers, predicates and the interpreter's loop) and
-learning (Q-learning, psi's ranking, recording and tree fits); the full run's wall time on this
+By default a sample of trials per condition runs in this process, as ``cbl learn`` runs them
+(the robot's run parameters, the greedy runs after learning), with timers around the plant's
+physics (MuJoCo's substeps, ``plant.physics``; the kinematic plant's whole ``plant.step``), the
+rest of the plant's step (MuJoCo: kinematics, health checks, perception), the control
+(controllers, their signals and Jacobians, predicates and the interpreter's loop) and learning
+(Q-learning, psi's ranking and recording, tree fits); the full run's wall time on this
 machine is extrapolated from it for ``--jobs`` parallel processes. ``--full`` runs the real
 thing through ``cbl learn`` and times it, then prints the shares from a timed sample of
 ``--sample`` trials per condition (0: none).
@@ -53,10 +56,10 @@ def sample(plant_kind: str, trials: int, episodes: int, **options: float) -> dic
     from cbl.learn import declarative, procedural
     from cbl.learn.plan import plan_of
     from cbl.learn.trial import run_trial
-    from cbl.plants import make_plant
+    from cbl.plants import make_plant, run_params
 
     checked = load_program(FILE)
-    physics, learning = Timer(), Timer()
+    physics, step, learning = Timer(), Timer(), Timer()
     learning.wrap(declarative.QPolicy, "choose")
     learning.wrap(declarative.QPolicy, "observe")
     learning.wrap(binder_mod.ProceduralBinder, "rank")
@@ -68,16 +71,29 @@ def sample(plant_kind: str, trials: int, episodes: int, **options: float) -> dic
         t0 = time.perf_counter()
         for trial in range(trials):
             plant = make_plant(plant_kind, checked.robot, **options)
-            physics.wrap(plant, "step")
+            step.wrap(plant, "step")
+            if hasattr(plant, "physics"):  # MuJoCo: its substeps alone, inside step
+                physics.wrap(plant, "physics")
             plan = plan_of(checked.experiments[cond], seed=0, trial=trial, episodes=episodes)
-            run_trial(checked, plan, plant, greedy_runs=False)
+            # as cbl learn runs a trial: the robot's run parameters for this plant (tick
+            # budgets, restores, ...), and the greedy runs after learning
+            run_trial(checked, plan, plant, params=run_params(plant_kind, checked.robot))
         wall = time.perf_counter() - t0
         out[cond] = wall / trials
         total_wall += wall
-    out["physics"] = physics.total / total_wall
+    if physics.total:  # the plant's step, less its physics: kinematics, health, perception
+        out["physics"], out["plant"] = physics.total / total_wall, (step.total - physics.total) / total_wall
+    else:  # a plant whose step is its physics (the kinematic model)
+        out["physics"], out["plant"] = step.total / total_wall, 0.0
     out["learning"] = learning.total / total_wall
-    out["control"] = 1.0 - out["physics"] - out["learning"]
+    out["control"] = 1.0 - out["physics"] - out["plant"] - out["learning"]
     return out
+
+
+def shares(s: dict[str, float]) -> str:
+    plant = f", the rest of the plant's step {s['plant']:.0%}" if s["plant"] else ""
+    return (f"physics {s['physics']:.0%}{plant}, control {s['control']:.0%}, "
+            f"learning {s['learning']:.0%}")
 
 
 def main() -> None:
@@ -112,7 +128,7 @@ def main() -> None:
         if a.sample > 0:  # the shares, from a timed sample in this process (cbl learn's own
             s = sample(a.plant, a.sample, a.episodes, **options)  # processes carry no timers)
             print(f"  shares of the time ({a.sample} timed trial(s) per condition in one process): "
-                  f"physics {s['physics']:.0%}, control {s['control']:.0%}, learning {s['learning']:.0%}")
+                  + shares(s))
         return
     s = sample(a.plant, a.sample, a.episodes, **options)
     per_trial = sum(s[c] for c in CONDITIONS)
@@ -120,8 +136,7 @@ def main() -> None:
     print(f"plant {label}, {a.sample} trial(s) x {a.episodes} episodes per condition, one process")
     for c in CONDITIONS:
         print(f"  {c:<11} {s[c]:8.1f} s per trial  ({s[c] / a.episodes * 1000:6.1f} ms per episode)")
-    print(f"  shares of the time: physics {s['physics']:.0%}, control {s['control']:.0%}, "
-          f"learning {s['learning']:.0%}")
+    print(f"  shares of the time: {shares(s)}")
     print(f"full Fig. 5 run (3 x {a.trials} x {a.episodes}) on {a.jobs} processes: "
           f"~{full / 60:.1f} min (target < 15 min); ratio to target {full / 900:.2f}")
 
