@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
@@ -150,15 +149,14 @@ def run(args: argparse.Namespace) -> int:
         return 1
     from cbl.learn.report import write_report
 
-    written = write_report(checked, docs, out, reference=reference)
+    written, summary = write_report(checked, docs, out, reference=reference)
     for p in written:
         print(f"wrote {p}")
-    summary = out / "summary.json"
-    if summary in written:
+    if summary:
         from cbl.learn.results_table import results_table
 
         print()
-        print(results_table(json.loads(summary.read_text(encoding="utf-8")), str(summary)))
+        print(results_table(summary, str(out / "summary.json")))
     earlier = earlier_outputs(out, every, names)
     if earlier:  # (kept: they may be a user's; but the figures and summary are not of them)
         shown = ", ".join(earlier[:3]) + (f" and {len(earlier) - 3} more" if len(earlier) > 3 else "")

@@ -122,22 +122,25 @@ def episodes_to(curve: Curve, level: float, start: int = 0, window: int = 10) ->
     return int(hits[0]) + window if len(hits) else None
 
 
+def plateau_episodes(episodes: int) -> int | None:
+    """How many of a run's last episodes make its plateau: the last quarter, at least 10
+    (episodes 150-200 of a 200-episode run); None for a run of fewer than 10."""
+    return None if episodes < 10 else max(10, episodes // 4)
+
+
 def own_plateau(curve: Curve) -> float | None:
-    """The condition's own plateau: the mean over its last quarter of episodes (at least 10;
-    episodes 150-200 of a 200-episode run)."""
-    n = len(curve.mean)
-    if n < 10:
-        return None
-    return float(np.mean(curve.mean[-max(10, n // 4):]))
+    """The condition's own plateau: the mean over its :func:`plateau_episodes`."""
+    k = plateau_episodes(len(curve.mean))
+    return None if k is None else float(np.mean(curve.mean[-k:]))
 
 
 def goal_share_at_plateau(docs: Sequence[dict[str, Any]], episodes: int) -> float | None:
-    """The share of the plateau's episodes (:func:`own_plateau`'s: the last quarter, at least
-    10) that reached the goal, over every trial in ``docs``."""
-    if episodes < 10:
+    """The share of the plateau's episodes (:func:`plateau_episodes`) that reached the goal,
+    over every trial in ``docs``."""
+    k = plateau_episodes(episodes)
+    if k is None:
         return None
-    first = episodes - max(10, episodes // 4)
-    goals = [bool(r["goal"]) for d in docs for r in d["records"] if r["episode"] >= first]
+    goals = [bool(r["goal"]) for d in docs for r in d["records"] if r["episode"] >= episodes - k]
     return float(np.mean(goals)) if goals else None
 
 

@@ -122,7 +122,9 @@ def _is_report_file(f: Path, in_a_run: bool) -> bool:
 
 
 def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, Any]]], out: Path,
-                 *, reference: Reference | None = None) -> list[Path]:
+                 *, reference: Reference | None = None) -> tuple[list[Path], dict[str, Any]]:
+    """Write the run's outputs; returns the files written and the summary (``summary.json``'s
+    content; empty when no condition has trials)."""
     written: list[Path] = []
     curves: list[Curve] = []
     summary: dict[str, Any] = {}
@@ -154,7 +156,7 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
         summary[name]["goal_share_at_plateau"] = goal_share_at_plateau(ds, len(c.mean))
         written += _policy_outputs(checked, name, ds[-1], out / name)
     if not curves:
-        return written
+        return written, {}
     _write(out / "curves.csv", curves_csv(curves))
     _write(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     first_program = checked.experiments[next(iter(docs))].program
@@ -168,7 +170,7 @@ def write_report(checked: CheckedProgram, docs: Mapping[str, Sequence[dict[str, 
     for name in ("tree.txt", "tree.png"):  # an earlier run's, which this one's policy lacks
         if out / name not in top:
             (out / name).unlink(missing_ok=True)
-    return written + top
+    return written + top, summary
 
 
 def _policy_outputs(checked: CheckedProgram, condition: str, doc: dict[str, Any], folder: Path) -> list[Path]:
