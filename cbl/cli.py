@@ -117,8 +117,9 @@ def _parser(modules: dict[str, ModuleType]) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, module in modules.items():
         doc = (module.__doc__ or "").strip().splitlines()
+        rest = " ".join(line.strip() for line in doc[1:] if line.strip())
         p = sub.add_parser(name, help=doc[0] if doc else None,
-                           description=" ".join(doc) if doc else None)
+                           description=(f"{doc[0]}. {rest}" if rest else doc[0]) if doc else None)
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                        help=argparse.SUPPRESS)
         module.add_arguments(p)

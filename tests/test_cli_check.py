@@ -110,6 +110,18 @@ def test_version_and_help(capsys):
     assert all(c in out for c in COMMANDS)
 
 
+def test_each_commands_help_opens_with_its_summary_as_a_sentence(capsys):
+    for command in COMMANDS:
+        assert main([command, "--help"]) == 0
+        out = capsys.readouterr().out
+        description = " ".join(out.split("\n\n")[1].split())
+        summary = description.split(". ")[0]
+        assert summary and summary[0].islower(), (command, description)
+        rest = description[len(summary):]
+        # the details that follow the summary begin a sentence of their own
+        assert not rest or rest.startswith(". ") and rest[2].isupper(), (command, description)
+
+
 def test_debug_shows_the_traceback(tmp_path, capsys):
     from cbl.errors import CblUsageError
 

@@ -7,7 +7,10 @@ potential track   : q -> theta     = quadratic(reference = center)
 potential saccade : theta -> theta = quadratic(reference = sampled)
 
 program saccade_track {
-    actions { saccade(theta, head)   track(q, head) }
+    actions {
+        saccade(theta, head)
+        track(q, head)
+    }
     state (saccade, track)
     policy {
         (X, X) => track
@@ -19,9 +22,13 @@ program saccade_track {
 }
 
 program reach_only {
-    actions { reach(x, arm) }
+    actions {
+        reach(x, arm)
+    }
     state (reach)
-    policy { (_) => reach }
+    policy {
+        (_) => reach
+    }
     goal (1)
     limit 5
 }
@@ -42,7 +49,10 @@ program reach_touch {
 }
 
 program short_search {
-    actions { saccade(theta, head)   track(q, head) }
+    actions {
+        saccade(theta, head)
+        track(q, head)
+    }
     state (saccade, track)
     policy {
         (X, X) => track
@@ -54,7 +64,10 @@ program short_search {
 }
 
 program outer {
-    actions { short_search   reach(x, arm) }
+    actions {
+        short_search
+        reach(x, arm)
+    }
     state (short_search, reach)
     policy {
         (X, _) => short_search
@@ -76,14 +89,18 @@ program learn_reach_touch {
     state (saccade_track, reach, touch)
     reward 1 at (_, _, 1)
     goal (_, _, 1)
+    limit 12
     learn qlearning(alpha = 0.1, gamma = 0.8, epsilon = 0.2)
     procedural tree(features = [position, velocity, volume])
-    limit 12
 }
 
 experiment planar_staged {
     program learn_reach_touch
     trials 2
-    stage 6 episodes { scenes front, hidden }
-    stage 4 episodes { scenes front, moving }
+    stage 6 episodes {
+        scenes front, hidden
+    }
+    stage 4 episodes {
+        scenes front, moving
+    }
 }
