@@ -56,6 +56,9 @@ class TouchBinding:
     adr: np.ndarray  # sensordata address of each fingertip's touch sensor
     motor: np.ndarray  # the motor (flexion joint) that presses each fingertip
     gain: np.ndarray  # d force / d commanded flexion (N/rad): servo kp / lever to the pad
+    # control ticks without contact after which opened fingers go back home (0: never);
+    # cbl.sim.regrasp
+    regrasp_after: int = 0
 
 
 @dataclass(frozen=True)
@@ -308,8 +311,11 @@ class Binder:
             adr.append(m.sensor_adr[sid])
             motor.append(k)
             gain.append(float(m.actuator_gainprm[act, 0]) / lever)
+        after = t.number(mj, "regrasp_after", f"{key}.regrasp_after", 0, minimum=0)
+        if not after.is_integer():
+            raise t.fail(f"{key}.regrasp_after", f"must be a whole number of control ticks, not {after:g}")
         return TouchBinding(s, np.array(adr, dtype=np.intp), np.array(motor, dtype=np.intp),
-                            np.array(gain))
+                            np.array(gain), int(after))
 
     # --- vision ---------------------------------------------------------------------------
 

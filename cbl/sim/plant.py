@@ -30,6 +30,7 @@ from cbl.sim.model import load_model
 from cbl.plants import DEFAULT_RATES
 from cbl.sim.motors import Commands
 from cbl.sim.objectmodel import ObjectModel
+from cbl.sim.regrasp import Regrasp
 from cbl.sim.scenes import Presentation, draw, place, position_at
 from cbl.sim.vision import Blob, Percept, Stereo
 
@@ -176,6 +177,8 @@ class MujocoPlant:
                 t_end = d.time + self.control_dt
                 d.mocap_pos[ob.holder] = self.b.signs * position_at(pres, t_end)
         self.physics()
+        for grasp, shapes in self._regrasps:
+            grasp.tick(d.sensordata, self.commands, any(sh.on for sh in shapes))
         mujoco.mj_kinematics(m, d)  # the poses of the state the substeps ended in
         mujoco.mj_comPos(m, d)  # (the Jacobians need it; camera poses are set per frame)
         self._tick += 1
@@ -238,6 +241,8 @@ class MujocoPlant:
         for shape in self._preshapes:
             shape.reset(self.commands)
         self._preshaped = None  # the motors pre-shapes last followed
+        for grasp, _ in self._regrasps:
+            grasp.reset(self.commands)
         self.health.reset()
         self.object_model.reset()
         self._noise = np.random.default_rng([self.seed, seed])
@@ -392,6 +397,10 @@ class MujocoPlant:
         self._constant_jac = self._constant_jacobians()
         self._preshapes = [Preshape(self.n_motor, eb.motors, *eb.preshape)
                            for eb in self.b.effectors.values() if eb.preshape is not None]
+        # each hand's reflex, with the pre-shapes that hold its fingers while they are on
+        self._regrasps = [(Regrasp(tb.adr, tb.motor, tb.regrasp_after, self.b.contact_n),
+                           [sh for sh in self._preshapes if np.isin(tb.motor, sh.ix).any()])
+                          for tb in self.b.touch.values() if tb.regrasp_after > 0]
         self._tick = 0
         self._signals: dict[str, list] = {}  # sensor -> [tick, value]
         self._image_jac: dict[tuple[str, str], tuple[int, np.ndarray | None]] = {}
