@@ -33,6 +33,12 @@ class Regrasp:
         self.had = False  # the hand has touched since the last regrasp (or the episode began)
         self.since = 0  # control ticks without contact since it last touched
         self._forces = np.zeros(adr.size)
+        self._view: tuple[int, int, int] | None = None  # adr as a slice, where it is one
+        step = int(adr[1] - adr[0]) if adr.size > 1 else 1
+        if step > 0 and np.array_equal(adr, adr[0] + step * np.arange(adr.size)):
+            self._view = (int(adr[0]), int(adr[-1]) + 1, step)
+        self._data: np.ndarray | None = None
+        self._read: np.ndarray | None = None
 
     def reset(self, commands: Commands) -> None:
         """A new episode: the home angles are the commands the episode begins with."""
@@ -41,7 +47,7 @@ class Regrasp:
 
     def tick(self, sensordata: np.ndarray, commands: Commands, held: bool) -> None:
         """After a control tick's physics; ``held``: a pre-shape holds these fingers now."""
-        if max(sensordata.take(self.adr, out=self._forces).tolist()) >= self.contact_n:
+        if max(self._forces_in(sensordata).tolist()) >= self.contact_n:
             self.had, self.since = True, 0
             return
         if not self.had:
@@ -52,3 +58,14 @@ class Regrasp:
             if not held:
                 q = commands.q[self.motors]
                 commands.preset(self.motors, np.maximum(q, self.home))
+
+    def _forces_in(self, sensordata: np.ndarray) -> np.ndarray:
+        """The fingertips' readings: a view of ``sensordata`` made once (the plant passes the
+        same array every tick), or a copy where the addresses are not evenly spaced."""
+        if self._view is None:
+            return sensordata.take(self.adr, out=self._forces)
+        if sensordata is not self._data:
+            self._data = sensordata
+            self._read = sensordata[slice(*self._view)]
+        assert self._read is not None
+        return self._read
