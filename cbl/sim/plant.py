@@ -178,7 +178,7 @@ class MujocoPlant:
                 d.mocap_pos[ob.holder] = self.b.signs * position_at(pres, t_end)
         self.physics()
         for grasp, shapes in self._regrasps:
-            grasp.tick(d.sensordata, self.commands, any(sh.on for sh in shapes))
+            grasp.tick(self._sensordata, self.commands, any(sh.on for sh in shapes))
         mujoco.mj_kinematics(m, d)  # the poses of the state the substeps ended in
         mujoco.mj_comPos(m, d)  # (the Jacobians need it; camera poses are set per frame)
         self._tick += 1
