@@ -4,8 +4,8 @@ The touch controller holds each fingertip at its reference force by opening or c
 finger beside it. Pressing on a ball that the reach holds in place, it opens a finger, the
 contact goes, and with it the touch's reference: the touch cannot run without one (its
 predicate is ``-``), and the reach, converged with the ball between the opened fingers, has
-nothing left to do. The hand stayed so for the rest of the episode, whatever ran (a learned
-policy on Dexter ended 1-2 % of its episodes in that state, session 22). A real hand's grasp
+nothing left to do. The hand stayed so for the rest of the episode, whatever ran (the concurrent
+learner on Dexter lost ~2 % of its late episodes so, session 22). A real hand's grasp
 controller re-forms its pre-grasp shape when it loses its grip; this is that reflex, below the
 control basis: once a hand has had no fingertip contact for ``after`` control ticks (after having
 had one), every finger commanded more open than its home angle is commanded back to it. A
