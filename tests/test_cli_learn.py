@@ -220,7 +220,10 @@ def test_a_second_learn_on_the_same_out_is_refused_while_the_first_runs(tmp_path
     out = tmp_path / "o"
     args = [sys.executable, "-m", "cbl.cli", "learn", str(PROGRAM), "--experiment", "planar_staged",
             "--trials", "200", "--jobs", "1", "--plant", "planar", "--out", str(out)]
-    first = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # (SIGINT at its default in the child, as in a terminal, even where this suite runs with
+    # SIGINT ignored: a shell's background job)
+    first = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while time.time() < deadline and not list(out.glob("trials/*/trial-*.json")):
         time.sleep(0.05)

@@ -20,8 +20,15 @@ PROGRAM = Path(__file__).parent / "programs" / "planar.cbl"
 
 
 def cbl(*args: str, cwd: Path) -> subprocess.Popen:
+    """``cbl ARGS`` that Ctrl-C (SIGINT) reaches, as in a terminal, also when this suite runs
+    where SIGINT is ignored (a shell's background job: a child inherits the ignoring)."""
     return subprocess.Popen([sys.executable, "-m", "cbl.cli", *args], cwd=cwd,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=interruptible)
+
+
+def interruptible() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def run_args(progress: Path, episodes: int, *more: str) -> list[str]:
