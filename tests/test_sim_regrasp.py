@@ -27,7 +27,7 @@ def plant():
 
 def _right_hand(plant):
     """The right hand's reflex and its home finger commands."""
-    (grasp,) = [g for g, _ in plant._regrasps if np.array_equal(g.adr, plant.b.touch["f_hand_right"].adr)]
+    (grasp,) = [g for g, _ in plant._regrasps if g.sensor == "f_hand_right"]
     return grasp
 
 
@@ -63,20 +63,17 @@ def test_the_fingers_of_a_hand_that_lost_contact_go_back_home_and_touch_again(pl
 
 
 def test_a_finger_closed_past_home_is_left_where_it_is(plant):
-    """The readings fed by hand: contact on the thumb, then none."""
+    """The readings fed by hand: contact, then none."""
     plant.reset("small_right", 0)
     grasp = _right_hand(plant)
     home = grasp.home.copy()
     shape = home + np.array([-0.35, -0.35, 0.2])  # F1 and F2 open, the thumb closed past home
     plant.commands.preset(grasp.motors, shape)
-    readings = np.zeros(plant.data.sensordata.size)
-    readings[grasp.adr[2]] = 1.0
-    grasp.tick(readings, plant.commands, held=False)
-    readings[:] = 0.0
+    grasp.tick(True, plant.commands, held=False)
     for _ in range(grasp.after - 1):
-        grasp.tick(readings, plant.commands, held=False)
+        grasp.tick(False, plant.commands, held=False)
     assert np.allclose(plant.commands.q[grasp.motors], shape)
-    grasp.tick(readings, plant.commands, held=False)
+    grasp.tick(False, plant.commands, held=False)
     assert np.allclose(plant.commands.q[grasp.motors], [home[0], home[1], shape[2]])
 
 
@@ -85,12 +82,9 @@ def test_a_pre_shape_keeps_the_hand_as_it_is(plant):
     grasp = _right_hand(plant)
     opened = grasp.home - 0.5  # a two-handed reach opens every finger
     plant.commands.preset(grasp.motors, opened)
-    readings = np.zeros(plant.data.sensordata.size)
-    readings[grasp.adr] = 1.0
-    grasp.tick(readings, plant.commands, held=True)
-    readings[:] = 0.0
+    grasp.tick(True, plant.commands, held=True)
     for _ in range(2 * grasp.after):
-        grasp.tick(readings, plant.commands, held=True)
+        grasp.tick(False, plant.commands, held=True)
     assert np.allclose(plant.commands.q[grasp.motors], opened)
     (_, shapes), = [(g, sh) for g, sh in plant._regrasps if g is grasp]
     assert [sh.ix.size for sh in shapes] == [6]  # arm_both's pre-shape holds the right fingers

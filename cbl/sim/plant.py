@@ -177,11 +177,11 @@ class MujocoPlant:
                 t_end = d.time + self.control_dt
                 d.mocap_pos[ob.holder] = self.b.signs * position_at(pres, t_end)
         self.physics()
-        for grasp, shapes in self._regrasps:
-            grasp.tick(self._sensordata, self.commands, any(sh.on for sh in shapes))
         mujoco.mj_kinematics(m, d)  # the poses of the state the substeps ended in
         mujoco.mj_comPos(m, d)  # (the Jacobians need it; camera poses are set per frame)
         self._tick += 1
+        for grasp, shapes in self._regrasps:  # (the reading is this tick's, kept for the controllers)
+            grasp.tick(self.signal(grasp.sensor) is not None, self.commands, any(sh.on for sh in shapes))
         self._checked = self._tick
         lost = self._lost
         if lost is not None and self._qpos.item(lost[1]) < lost[2] and self.health.reason is None:
@@ -398,7 +398,7 @@ class MujocoPlant:
         self._preshapes = [Preshape(self.n_motor, eb.motors, *eb.preshape)
                            for eb in self.b.effectors.values() if eb.preshape is not None]
         # each hand's reflex, with the pre-shapes that hold its fingers while they are on
-        self._regrasps = [(Regrasp(tb.adr, tb.motor, tb.regrasp_after, self.b.contact_n),
+        self._regrasps = [(Regrasp(tb.name, tb.motor, tb.regrasp_after),
                            [sh for sh in self._preshapes if np.isin(tb.motor, sh.ix).any()])
                           for tb in self.b.touch.values() if tb.regrasp_after > 0]
         self._tick = 0

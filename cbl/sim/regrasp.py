@@ -22,32 +22,25 @@ from cbl.sim.motors import Commands
 
 
 class Regrasp:
-    """The reflex of one hand: its fingertips' touch sensors and the fingers that press them."""
+    """The reflex of one hand: its touch sensor and the fingers that press its fingertips."""
 
-    def __init__(self, adr: np.ndarray, motors: np.ndarray, after: int, contact_n: float):
-        self.adr = adr  # sensordata address of each fingertip's touch sensor
+    def __init__(self, sensor: str, motors: np.ndarray, after: int):
+        self.sensor = sensor  # the hand's touch sensor (a reading: some fingertip in contact)
         self.motors = motors  # the motor (flexion joint) beside each fingertip
         self.after = after
-        self.contact_n = contact_n
         self.home = np.zeros(motors.size)
         self.had = False  # the hand has touched since the last regrasp (or the episode began)
         self.since = 0  # control ticks without contact since it last touched
-        self._forces = np.zeros(adr.size)
-        self._view: tuple[int, int, int] | None = None  # adr as a slice, where it is one
-        step = int(adr[1] - adr[0]) if adr.size > 1 else 1
-        if step > 0 and np.array_equal(adr, adr[0] + step * np.arange(adr.size)):
-            self._view = (int(adr[0]), int(adr[-1]) + 1, step)
-        self._data: np.ndarray | None = None
-        self._read: np.ndarray | None = None
 
     def reset(self, commands: Commands) -> None:
         """A new episode: the home angles are the commands the episode begins with."""
         self.home[:] = commands.q[self.motors]
         self.had, self.since = False, 0
 
-    def tick(self, sensordata: np.ndarray, commands: Commands, held: bool) -> None:
-        """After a control tick's physics; ``held``: a pre-shape holds these fingers now."""
-        if max(self._forces_in(sensordata).tolist()) >= self.contact_n:
+    def tick(self, touching: bool, commands: Commands, held: bool) -> None:
+        """After a control tick's physics: ``touching``, the sensor has a reading this tick;
+        ``held``, a pre-shape holds these fingers now."""
+        if touching:
             self.had, self.since = True, 0
             return
         if not self.had:
@@ -58,14 +51,3 @@ class Regrasp:
             if not held:
                 q = commands.q[self.motors]
                 commands.preset(self.motors, np.maximum(q, self.home))
-
-    def _forces_in(self, sensordata: np.ndarray) -> np.ndarray:
-        """The fingertips' readings: a view of ``sensordata`` made once (the plant passes the
-        same array every tick), or a copy where the addresses are not evenly spaced."""
-        if self._view is None:
-            return sensordata.take(self.adr, out=self._forces)
-        if sensordata is not self._data:
-            self._data = sensordata
-            self._read = sensordata[slice(*self._view)]
-        assert self._read is not None
-        return self._read
