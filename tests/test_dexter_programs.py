@@ -248,3 +248,19 @@ def test_psi_binds_both_hands_to_the_large_ball_and_they_keep_it(by_hand, plant,
             ok += bool(np.all(np.abs(forces.last[-1][1] - 2.0) < 0.5))
     assert ok >= 2, ok
 
+
+
+@pytest.mark.parametrize("seed", [1, 4])
+def test_a_palm_stalled_on_the_ball_is_not_a_converged_reach(by_hand, plant, seed):
+    """Fig. 4's policy on the small ball in front: (X, 0, -), (X, 0, 0), (X, 1, 0), (X, 1, 1).
+    The palm stalls on the ball as the fingers close and then slides further in; with the
+    interpreter's default vote filter (7 votes to converge, 5 to move again) the reach was
+    converged on the stall and moving on the slide, two transitions more. Dexter's filter in
+    MuJoCo (robot.toml, ``[mujoco.control.predicate]``) waits the stall out."""
+    def states(**params):
+        ep, _ = run(by_hand, plant, "reach_touch_by_hand", "small_front", seed, **params)
+        assert ep.result.outcome == "goal"
+        return ["".join(t.next_state) for t in ep.result.transitions if t.depth == 0]
+
+    assert states() == ["X0-", "X00", "X10", "X11"]
+    assert states(predicate={}) == ["X0-", "X00", "X10", "X00", "X10", "X11"]
