@@ -249,7 +249,6 @@ def test_psi_binds_both_hands_to_the_large_ball_and_they_keep_it(by_hand, plant,
     assert ok >= 2, ok
 
 
-
 @pytest.mark.parametrize("seed", [1, 4])
 def test_a_palm_stalled_on_the_ball_is_not_a_converged_reach(by_hand, plant, seed):
     """Fig. 4's policy on the small ball in front: (X, 0, -), (X, 0, 0), (X, 1, 0), (X, 1, 1).
