@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import shutil
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from cbl.sim.binding import bind
 from cbl.sim.model import load_model
 
 ROOT = Path(__file__).resolve().parents[1]
+HELD = (SimpleNamespace(on=True),)  # a pre-shape holding the fingers (arm_both's, while on)
 
 
 @pytest.fixture(scope="module")
@@ -69,11 +71,11 @@ def test_a_finger_closed_past_home_is_left_where_it_is(plant):
     home = grasp.home.copy()
     shape = home + np.array([-0.35, -0.35, 0.2])  # F1 and F2 open, the thumb closed past home
     plant.commands.preset(grasp.motors, shape)
-    grasp.tick(True, plant.commands, held=False)
+    grasp.tick(True, plant.commands, holders=())
     for _ in range(grasp.after - 1):
-        grasp.tick(False, plant.commands, held=False)
+        grasp.tick(False, plant.commands, holders=())
     assert np.allclose(plant.commands.q[grasp.motors], shape)
-    grasp.tick(False, plant.commands, held=False)
+    grasp.tick(False, plant.commands, holders=())
     assert np.allclose(plant.commands.q[grasp.motors], [home[0], home[1], shape[2]])
 
 
@@ -82,9 +84,9 @@ def test_a_pre_shape_keeps_the_hand_as_it_is(plant):
     grasp = _right_hand(plant)
     opened = grasp.home - 0.5  # a two-handed reach opens every finger
     plant.commands.preset(grasp.motors, opened)
-    grasp.tick(True, plant.commands, held=True)
+    grasp.tick(True, plant.commands, holders=HELD)
     for _ in range(2 * grasp.after):
-        grasp.tick(False, plant.commands, held=True)
+        grasp.tick(False, plant.commands, holders=HELD)
     assert np.allclose(plant.commands.q[grasp.motors], opened)
     (_, shapes), = [(g, sh) for g, sh in plant._regrasps if g is grasp]
     assert [sh.ix.size for sh in shapes] == [6]  # arm_both's pre-shape holds the right fingers

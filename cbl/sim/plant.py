@@ -181,7 +181,7 @@ class MujocoPlant:
         mujoco.mj_comPos(m, d)  # (the Jacobians need it; camera poses are set per frame)
         self._tick += 1
         for grasp, shapes in self._regrasps:  # (the reading is this tick's, kept for the controllers)
-            grasp.tick(self.signal(grasp.sensor) is not None, self.commands, any(sh.on for sh in shapes))
+            grasp.tick(self.signal(grasp.sensor) is not None, self.commands, shapes)
         self._checked = self._tick
         lost = self._lost
         if lost is not None and self._qpos.item(lost[1]) < lost[2] and self.health.reason is None:

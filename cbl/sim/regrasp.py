@@ -16,6 +16,8 @@ description (``regrasp_after``, robots/dexter/README.md); absent, there is no re
 
 from __future__ import annotations
 
+from typing import Any, Sequence
+
 import numpy as np
 
 from cbl.sim.motors import Commands
@@ -37,9 +39,10 @@ class Regrasp:
         self.home[:] = commands.q[self.motors]
         self.had, self.since = False, 0
 
-    def tick(self, touching: bool, commands: Commands, held: bool) -> None:
+    def tick(self, touching: bool, commands: Commands, holders: Sequence[Any]) -> None:
         """After a control tick's physics: ``touching``, the sensor has a reading this tick;
-        ``held``, a pre-shape holds these fingers now."""
+        ``holders``, the pre-shapes that hold these fingers while they are ``on`` (asked only
+        when the reflex is due, not every tick)."""
         if touching:
             self.had, self.since = True, 0
             return
@@ -48,6 +51,6 @@ class Regrasp:
         self.since += 1
         if self.since >= self.after:
             self.had, self.since = False, 0
-            if not held:
+            if not any(h.on for h in holders):
                 q = commands.q[self.motors]
                 commands.preset(self.motors, np.maximum(q, self.home))
