@@ -26,6 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 import _args  # benchmarks/_args.py: the shared argument types
+from cbl.commands import whole
 
 ROOT = Path(__file__).resolve().parents[1]
 FILE = ROOT / "programs" / "experiments.cbl"
@@ -99,7 +100,8 @@ def shares(s: dict[str, float]) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic"))
-    ap.add_argument("--sample", type=_args.positive, default=2, help="trials per condition to time")
+    ap.add_argument("--sample", type=whole(0), default=2,
+                    help="trials per condition to time (with --full, 0: none)")
     ap.add_argument("--episodes", type=_args.positive, default=200)
     ap.add_argument("--trials", type=_args.positive, default=100, help="trials of the full run")
     ap.add_argument("--jobs", type=_args.positive, default=os.cpu_count() or 1)
@@ -108,6 +110,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, help="with --full: keep cbl learn's outputs here (else a "
                     "temporary folder)")
     a = ap.parse_args()
+    if a.sample == 0 and not a.full:
+        ap.error("--sample 0 needs --full: there is nothing else to time")
     options = {"physics_hz": a.physics_hz} if a.physics_hz else {}
     label = a.plant + (f" at {a.physics_hz:g} Hz physics" if a.physics_hz else "")
     if a.full:
