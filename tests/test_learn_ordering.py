@@ -2,7 +2,7 @@
 kinematic Dexter (programs/experiments.cbl, 3 trials of 90 episodes each).
 
 What is asserted is what this implementation reproduces (measured over 6 trials x 200 episodes,
-see README "Status"): with the same amount of experience in the rich context, the staged
+see docs/measurements.md): with the same amount of experience in the rich context, the staged
 learner, which brings the declarative policy of its constrained stage, is ahead of the
 concurrent one, who learns both policies at once; and the flat learner is last. (By absolute
 episode the concurrent learner catches up with the staged one within about 30 episodes, sooner
