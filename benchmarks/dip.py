@@ -28,28 +28,12 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
+from _fig8 import rule_arm  # benchmarks/_fig8.py: Fig. 8's rule
 
 ROOT = Path(__file__).resolve().parents[1]
 FILE = ROOT / "programs" / "experiments.cbl"
-LARGE_VOLUME = 0.004  # m^3: between Dexter's small (<= 2.7e-4) and large (>= 7.2e-3) balls
-STILL_SPEED = 0.05  # m/s along y
 WINDOWS = ((0, 10), (10, 20), (20, 30), (30, 35), (35, 40), (40, 50), (50, 60), (60, 80),
            (80, 100), (100, 150), (150, 200))
-
-
-def rule_arm(context: Mapping[str, Any]) -> str | None:
-    """The arm of Fig. 8's rule for a perceived context; None while it is not perceived."""
-    position, velocity, volume = (context.get(k) for k in ("position", "velocity", "volume"))
-    if position is None or volume is None:
-        return None
-    if float(np.ravel(volume)[0]) > LARGE_VOLUME:
-        return "arm_both"
-    vy = float(np.ravel(velocity)[1]) if velocity is not None else 0.0
-    if vy < -STILL_SPEED:
-        return "arm_left"
-    if vy > STILL_SPEED:
-        return "arm_right"
-    return "arm_left" if float(np.ravel(position)[1]) < 0.0 else "arm_right"
 
 
 def run_one(job: tuple[str, int, int, str]) -> tuple[str, int, dict[str, Any]]:
