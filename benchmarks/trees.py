@@ -12,7 +12,8 @@ the same binding merged), and printed per run:
 - agreement: over the contexts of the trial's own recorded outcomes in which the object was
   perceived, the share in which psi's first choice binds the side of Fig. 8's rule (large:
   both arms or hands; moving along y: the side it moves toward; else the object's side), by
-  the rule's arm.
+  the rule's arm; and where it does and where it does not, how often the binding psi chooses
+  worked in the outcomes that tried it (near y = 0 either arm reaches a static ball).
 
 Nothing runs: it reads the files, in seconds.
 
@@ -72,6 +73,8 @@ def main() -> int:
     fig8_all = fig8_only = 0
     agree: Counter = Counter()
     asked: Counter = Counter()
+    outcome: Counter = Counter()  # outcomes of the binding psi now chooses, by agreeing or not
+    outcome_ok: Counter = Counter()
     for f in files:
         try:
             doc = load_trial(f)
@@ -95,7 +98,8 @@ def main() -> int:
         fig8_all += set(COLUMNS) <= names
         fig8_only += bool(names) and names <= set(COLUMNS)
         model = psi.models[a.action]
-        for row in np.asarray(model.x, dtype=float):
+        chosen = model.choices.values  # each binding's resources, by the outcome's index
+        for row, tried, ok in zip(np.asarray(model.x, dtype=float), model.binding, model.success):
             ctx = context_of(row, columns)
             arm = rule_arm(ctx)
             if arm is None:
@@ -103,7 +107,11 @@ def main() -> int:
             binding = psi.scores(a.action, ctx)[0][0]
             side = arm.split("_", 1)[1]  # the rule's side: a hand action's binding reads
             asked[arm] += 1  # the same (hand_left for arm_left)
-            agree[arm] += any(str(v).endswith("_" + side) for v in binding.values())
+            same = any(str(v).endswith("_" + side) for v in binding.values())
+            agree[arm] += same
+            if tuple(binding.values()) == tuple(chosen[tried]):  # this outcome was psi's choice
+                outcome[same] += 1
+                outcome_ok[same] += bool(ok)
     t = len(files)
     print(f"{a.condition}: psi of {a.action} in {t} trial(s) of {a.run}")
     print(f"  cells {np.mean(cells):.1f} on average (at most {max(cells)}), depth {np.mean(depths):.1f} "
@@ -117,6 +125,10 @@ def main() -> int:
         print(f"  psi's first choice is Fig. 8's arm in {sum(agree.values()) / total:.0%} of the "
               f"{total} perceived contexts of the trials' outcomes: "
               + ", ".join(f"{arm} {agree[arm] / asked[arm]:.0%} of {asked[arm]}" for arm in sorted(asked)))
+        for same, what in ((True, "agrees with the rule"), (False, "does not")):
+            if outcome[same]:
+                print(f"  where psi's choice {what}, that binding worked in {outcome_ok[same] / outcome[same]:.0%} "
+                      f"of the {outcome[same]} outcomes that tried it")
     return 0
 
 
