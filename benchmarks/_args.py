@@ -9,6 +9,7 @@ from cbl.commands import whole
 
 
 positive = whole(1)  # a count: a whole number 1 or more
+nonnegative = whole(0)  # a count that may be 0
 
 
 def rate(text: str) -> float:

@@ -26,7 +26,6 @@ import tempfile
 import time
 from pathlib import Path
 import _args  # benchmarks/_args.py: the shared argument types
-from cbl.commands import whole
 
 ROOT = Path(__file__).resolve().parents[1]
 FILE = ROOT / "programs" / "experiments.cbl"
@@ -100,7 +99,7 @@ def shares(s: dict[str, float]) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--plant", default="mujoco", choices=("mujoco", "kinematic"))
-    ap.add_argument("--sample", type=whole(0), default=2,
+    ap.add_argument("--sample", type=_args.nonnegative, default=2,
                     help="trials per condition to time (with --full, 0: none)")
     ap.add_argument("--episodes", type=_args.positive, default=200)
     ap.add_argument("--trials", type=_args.positive, default=100, help="trials of the full run")
