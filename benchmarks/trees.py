@@ -42,14 +42,21 @@ def shape(node, depth: int = 0) -> tuple[int, int, set[int]]:
     return a + b, max(da, db), ca | cb | {node.column}
 
 
-def context_of(row: np.ndarray, columns: tuple[str, ...]) -> dict[str, object]:
-    """A recorded outcome's feature row as the context psi reads (None: not perceived)."""
-    out: dict[str, object] = {}
-    for feature in ("position", "velocity", "volume"):
-        idx = [i for i, c in enumerate(columns) if c == feature or c.startswith(feature + "_")]
-        v = row[idx]
-        out[feature] = None if not idx or np.isnan(v).any() else v
+def feature_slices(encoder) -> list[tuple[str, slice]]:
+    """Each feature psi reads and its columns in an encoded row, in the encoder's order."""
+    from cbl.learn.features import feature_columns
+
+    out, at = [], 0
+    for f in encoder.features:
+        n = len(feature_columns(f))
+        out.append((f.name, slice(at, at + n)))
+        at += n
     return out
+
+
+def context_of(row: np.ndarray, slices: list[tuple[str, slice]]) -> dict[str, object]:
+    """A recorded outcome's feature row as the context psi reads (None: not perceived)."""
+    return {name: None if np.isnan(row[cols]).any() else row[cols] for name, cols in slices}
 
 
 def main() -> int:
@@ -99,8 +106,9 @@ def main() -> int:
         fig8_only += bool(names) and names <= set(COLUMNS)
         model = psi.models[a.action]
         chosen = model.choices.values  # each binding's resources, by the outcome's index
+        slices = feature_slices(psi.encoder)
         for row, tried, ok in zip(np.asarray(model.x, dtype=float), model.binding, model.success):
-            ctx = context_of(row, columns)
+            ctx = context_of(row, slices)
             arm = rule_arm(ctx)
             if arm is None:
                 continue
